@@ -1,0 +1,79 @@
+# octgi: photon-mapping irradiance stores on one shared tracer (see README.md, DESIGN in ../shared).
+cmake_minimum_required(VERSION 3.20)
+project(octgi LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+option(OCTGI_NATIVE "Tune for the build machine (-march=native)" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-restrict)
+if(OCTGI_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(embree 3 REQUIRED)
+# OpenEXR through pkg-config: Debian's Imath CMake config references a Python module we do not need.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
+find_package(PNG REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_path(NANOFLANN_INCLUDE nanoflann.hpp REQUIRED)
+find_path(FLANN_INCLUDE flann/flann.hpp REQUIRED)
+find_library(LZ4_LIB lz4 REQUIRED)
+
+# Git commit stamped into every CSV row.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE OCTGI_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git status --porcelain WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE OCTGI_DIRTY OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT OCTGI_COMMIT)
+  set(OCTGI_COMMIT "unknown")
+elseif(OCTGI_DIRTY)
+  set(OCTGI_COMMIT "${OCTGI_COMMIT}-dirty")
+endif()
+
+file(GLOB TRACER_SOURCES CONFIGURE_DEPENDS tracer/*.cpp)
+add_library(octgi_tracer STATIC ${TRACER_SOURCES})
+target_include_directories(octgi_tracer PUBLIC ${CMAKE_SOURCE_DIR} ${NANOFLANN_INCLUDE} ${FLANN_INCLUDE})
+target_compile_definitions(octgi_tracer PUBLIC OCTGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                              OCTGI_COMMIT="${OCTGI_COMMIT}")
+target_link_libraries(octgi_tracer PUBLIC glm::glm tomlplusplus::tomlplusplus embree
+                      PkgConfig::OPENEXR PNG::PNG Threads::Threads ${LZ4_LIB})
+
+file(GLOB_RECURSE STORE_SOURCES CONFIGURE_DEPENDS stores/*.cpp)
+add_library(octgi_stores STATIC ${STORE_SOURCES})
+target_link_libraries(octgi_stores PUBLIC octgi_tracer)
+
+file(GLOB EXPERIMENT_LIB_SOURCES CONFIGURE_DEPENDS experiments/lib/*.cpp)
+add_library(octgi_experiments STATIC ${EXPERIMENT_LIB_SOURCES})
+target_link_libraries(octgi_experiments PUBLIC octgi_stores)
+
+foreach(tool render run_experiment)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/experiments/${tool}.cpp)
+    add_executable(${tool} experiments/${tool}.cpp)
+    target_link_libraries(${tool} PRIVATE octgi_experiments)
+  endif()
+endforeach()
+
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE octgi_experiments benchmark::benchmark)
+endforeach()
+
+enable_testing()
+include(GoogleTest)
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+add_executable(octgi_tests ${TEST_SOURCES})
+target_link_libraries(octgi_tests PRIVATE octgi_experiments GTest::gtest GTest::gtest_main)
+gtest_discover_tests(octgi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

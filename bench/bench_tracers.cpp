@@ -1,0 +1,166 @@
+// bench_tracers: build time, memory and rays/s of every tracer on one scene, same rays, same
+// process. `--csv` prints the machine-readable summary (one row per tracer, ray kind, thread
+// count, plus the triangle-test microbenchmark); without it, Google Benchmark runs the same
+// workloads as registered benchmarks.
+//   bench_tracers [--csv] [--scene FILE] [--gather N] [--primary WxH]
+// Triangle-test microbenchmark: the (ray, triangle) pairs kd_wald's traversal actually tests on
+// the gather rays, replayed through both tests on identical pairs.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "experiments/lib/ray_sets.h"
+#include "tracer/parallel.h"
+#include "tracer/tracer.h"
+
+using namespace octgi;
+
+namespace {
+
+struct Options {
+  std::string scene = std::string(OCTGI_SOURCE_DIR) + "/experiments/scenes/cornell_bunnies.toml";
+  std::size_t gather = 1000000;
+  int primary_w = 1024, primary_h = 1024;
+  bool csv = false;
+};
+
+template <class T>
+double trace_all(const T& tracer, const std::vector<Ray>& rays, int threads, std::size_t* hits = nullptr) {
+  std::atomic<std::size_t> hit_count{0};
+  auto t0 = std::chrono::steady_clock::now();
+  parallel_for(rays.size(), threads, 4096, [&](std::size_t b, std::size_t e, int) {
+    std::size_t h = 0;
+    for (std::size_t i = b; i < e; ++i) h += tracer.intersect(rays[i]).found();
+    hit_count += h;
+  });
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (hits) *hits = hit_count;
+  return s;
+}
+
+struct TestPairs {
+  std::vector<std::uint32_t> ray;
+  std::vector<std::uint32_t> prim;
+};
+
+TestPairs tested_pairs(const KdWaldTracer& kd, const std::vector<Ray>& rays, std::size_t max_pairs) {
+  TestPairs p;
+  for (std::uint32_t i = 0; i < rays.size() && p.ray.size() < max_pairs; ++i)
+    kd.for_each_tested(rays[i], [&](const WaldTriangle& r) {
+      p.ray.push_back(i);
+      p.prim.push_back(r.prim);
+    });
+  return p;
+}
+
+template <class Test>
+double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, const TestPairs& pairs, std::size_t& hits) {
+  std::vector<typename Test::Record> recs(pairs.prim.size());
+  for (std::size_t i = 0; i < recs.size(); ++i) recs[i] = Test::make(scene.triangles[pairs.prim[i]], pairs.prim[i]);
+  auto t0 = std::chrono::steady_clock::now();
+  hits = 0;
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    const Ray& r = rays[pairs.ray[i]];
+    const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
+    Hit h;
+    hits += Test::intersect(recs[i], o, d, r.tmin, h);
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+int run_csv(const Options& opt) {
+  Scene scene = load_scene(opt.scene);
+  std::vector<Ray> primary = primary_rays(scene, opt.primary_w, opt.primary_h);
+  std::vector<Ray> gather = gather_rays(scene, opt.gather, 7);
+  std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles\n");
+  const double tris = static_cast<double>(scene.triangles.size());
+  for (const std::string& name : tracer_names()) {
+    AnyTracer tracer = make_tracer(name, scene);
+    with_tracer(tracer, [&](const auto& tr) {
+      for (const char* kind : {"primary", "gather"}) {
+        const auto& rays = std::strcmp(kind, "primary") == 0 ? primary : gather;
+        trace_all(tr, rays, 1);  // warm caches and pages once
+        for (int threads : {1, 2}) {
+          std::size_t hits = 0;
+          double best = kInf;
+          for (int rep = 0; rep < 3; ++rep) best = std::min(best, trace_all(tr, rays, threads, &hits));
+          std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", name.c_str(), kind, threads,
+                      rays.size() / best * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris, rays.size(),
+                      hits, scene.triangles.size());
+        }
+      }
+    });
+  }
+  // Triangle-test microbenchmark on the pairs traversal really tests.
+  KdWaldTracer kd(scene);
+  TestPairs pairs = tested_pairs(kd, gather, 20000000);
+  for (int rep = 0; rep < 2; ++rep) {
+    std::size_t hw = 0, hm = 0;
+    double tw = kInf, tm = kInf;
+    for (int i = 0; i < 3; ++i) {
+      tw = std::min(tw, time_triangle_test<WaldTest>(scene, gather, pairs, hw));
+      tm = std::min(tm, time_triangle_test<MtTest>(scene, gather, pairs, hm));
+    }
+    if (rep == 1) {
+      std::printf("wald_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", pairs.ray.size() / tw * 1e-6, pairs.ray.size(), hw, scene.triangles.size());
+      std::printf("mt_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", pairs.ray.size() / tm * 1e-6, pairs.ray.size(), hm, scene.triangles.size());
+    }
+  }
+  return 0;
+}
+
+// Google Benchmark registration: the same workloads, one benchmark per tracer and kind.
+struct Fixture {
+  Scene scene;
+  std::vector<Ray> primary, gather;
+  std::vector<AnyTracer> tracers;
+  static Fixture& get(const Options& opt) {
+    static Fixture f = [&] {
+      Fixture x;
+      x.scene = load_scene(opt.scene);
+      x.primary = primary_rays(x.scene, opt.primary_w, opt.primary_h);
+      x.gather = gather_rays(x.scene, opt.gather, 7);
+      for (const auto& n : tracer_names()) x.tracers.push_back(make_tracer(n, x.scene));
+      return x;
+    }();
+    return f;
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--csv") opt.csv = true;
+    else if (a == "--scene" && i + 1 < argc) opt.scene = argv[++i];
+    else if (a == "--gather" && i + 1 < argc) opt.gather = std::stoul(argv[++i]);
+    else if (a == "--primary" && i + 1 < argc) std::sscanf(argv[++i], "%dx%d", &opt.primary_w, &opt.primary_h);
+    else rest.push_back(argv[i]);
+  }
+  try {
+    if (opt.csv) return run_csv(opt);
+    for (std::size_t t = 0; t < tracer_names().size(); ++t)
+      for (int kind = 0; kind < 2; ++kind) {
+        std::string label = tracer_names()[t] + (kind == 0 ? "/primary" : "/gather");
+        benchmark::RegisterBenchmark(label.c_str(), [t, kind, opt](benchmark::State& st) {
+          Fixture& f = Fixture::get(opt);
+          const auto& rays = kind == 0 ? f.primary : f.gather;
+          for (auto _ : st) benchmark::DoNotOptimize(with_tracer(f.tracers[t], [&](const auto& tr) { return trace_all(tr, rays, 1); }));
+          st.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays.size()) * st.iterations(), benchmark::Counter::kIsRate);
+        })->Unit(benchmark::kMillisecond)->UseRealTime();
+      }
+    int n = static_cast<int>(rest.size());
+    benchmark::Initialize(&n, rest.data());
+    benchmark::RunSpecifiedBenchmarks();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_tracers: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,63 @@
+// Ray sets; see ray_sets.h.
+#include "experiments/lib/ray_sets.h"
+
+#include <algorithm>
+
+#include "tracer/rng.h"
+
+namespace octgi {
+
+std::vector<Ray> primary_rays(const Scene& scene, int width, int height) {
+  Camera cam = scene.camera;
+  cam.width = width;
+  cam.height = height;
+  cam.prepare();
+  std::vector<Ray> rays;
+  rays.reserve(static_cast<std::size_t>(width) * height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) rays.push_back(cam.generate(x + 0.5f, y + 0.5f));
+  return rays;
+}
+
+std::vector<SurfaceSample> area_samples(const Scene& scene, std::size_t count, std::uint64_t seed) {
+  std::vector<double> cdf(scene.triangles.size());
+  double acc = 0;
+  for (std::uint32_t i = 0; i < scene.triangles.size(); ++i) cdf[i] = acc += scene.triangle_area(i);
+  std::vector<SurfaceSample> out(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Pcg32 rng(seed, i);
+    double pick = rng.uniform() * acc;
+    auto k = std::min<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), pick) - cdf.begin(), cdf.size() - 1);
+    float b1, b2;
+    uniform_triangle(rng.uniform(), rng.uniform(), b1, b2);
+    out[i] = SurfaceSample{static_cast<std::uint32_t>(k), b1, b2};
+  }
+  return out;
+}
+
+std::vector<Ray> gather_rays(const Scene& scene, std::size_t count, std::uint64_t seed) {
+  std::vector<SurfaceSample> pts = area_samples(scene, count, seed);
+  std::vector<Ray> rays(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    Pcg32 rng(seed ^ 0x5eed, i);
+    const vec3 n = scene.normals[pts[i].prim];
+    const vec3 p = scene.point(pts[i].prim, pts[i].u, pts[i].v);
+    rays[i] = Ray{offset_origin(p, n), cosine_direction(n, rng.uniform(), rng.uniform()), 0.0f, kInf};
+  }
+  return rays;
+}
+
+std::vector<Ray> random_rays(const Scene& scene, std::size_t count, std::uint64_t seed) {
+  std::vector<Ray> rays(count);
+  const vec3 lo = scene.bounds.lo, ext = scene.bounds.extent();
+  for (std::size_t i = 0; i < count; ++i) {
+    Pcg32 rng(seed, i);
+    vec3 o = lo + ext * vec3(rng.uniform(), rng.uniform(), rng.uniform());
+    float z = 1.0f - 2.0f * rng.uniform(), phi = 2.0f * kPi * rng.uniform();
+    float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    rays[i] = Ray{o, vec3(r * std::cos(phi), r * std::sin(phi), z), 0.0f, kInf};
+  }
+  return rays;
+}
+
+}  // namespace octgi
