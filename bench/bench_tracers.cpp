@@ -56,17 +56,33 @@ TestPairs tested_pairs(const KdWaldTracer& kd, const std::vector<Ray>& rays, std
   return p;
 }
 
+// Replays the recorded pairs (with each ray's running closest hit) in cache-resident blocks (16384 pairs, about 1.3 MB of records and
+// rays), each block a few times, so the figure is the test's own cost, not memory bandwidth.
 template <class Test>
-double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, const TestPairs& pairs, std::size_t& hits) {
-  std::vector<typename Test::Record> recs(pairs.prim.size());
-  for (std::size_t i = 0; i < recs.size(); ++i) recs[i] = Test::make(scene.triangles[pairs.prim[i]], pairs.prim[i]);
+double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, const TestPairs& pairs, std::size_t& hits,
+                          std::size_t& tests) {
+  constexpr std::size_t kBlock = 16384, kRepeats = 4;  // too long for the branch predictor to learn
+  const std::size_t n = std::min<std::size_t>(pairs.prim.size(), 32 * kBlock);
+  std::vector<typename Test::Record> recs(n);
+  std::vector<Ray> ray_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    recs[i] = Test::make(scene.triangles[pairs.prim[i]], pairs.prim[i]);
+    ray_of[i] = rays[pairs.ray[i]];
+  }
+  hits = tests = 0;
   auto t0 = std::chrono::steady_clock::now();
-  hits = 0;
-  for (std::size_t i = 0; i < recs.size(); ++i) {
-    const Ray& r = rays[pairs.ray[i]];
-    const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
-    Hit h;
-    hits += Test::intersect(recs[i], o, d, r.tmin, h);
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t e = std::min(n, b + kBlock);
+    for (std::size_t rep = 0; rep < kRepeats; ++rep) {
+      Hit h;  // carried along a ray's consecutive pairs, as in the traversal
+      for (std::size_t i = b; i < e; ++i) {
+        const Ray& r = ray_of[i];
+        if (i == b || pairs.ray[i] != pairs.ray[i - 1]) h = Hit{r.tmax};
+        const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
+        hits += Test::intersect(recs[i], o, d, r.tmin, h);
+      }
+      tests += e - b;
+    }
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -83,7 +99,7 @@ int run_csv(const Options& opt) {
       for (const char* kind : {"primary", "gather"}) {
         const auto& rays = std::strcmp(kind, "primary") == 0 ? primary : gather;
         trace_all(tr, rays, 1);  // warm caches and pages once
-        for (int threads : {1, 2}) {
+        for (int threads : {2, 1, 2, 1}) {
           std::size_t hits = 0;
           double best = kInf;
           for (int rep = 0; rep < 3; ++rep) best = std::min(best, trace_all(tr, rays, threads, &hits));
@@ -96,19 +112,15 @@ int run_csv(const Options& opt) {
   }
   // Triangle-test microbenchmark on the pairs traversal really tests.
   KdWaldTracer kd(scene);
-  TestPairs pairs = tested_pairs(kd, gather, 20000000);
-  for (int rep = 0; rep < 2; ++rep) {
-    std::size_t hw = 0, hm = 0;
-    double tw = kInf, tm = kInf;
-    for (int i = 0; i < 3; ++i) {
-      tw = std::min(tw, time_triangle_test<WaldTest>(scene, gather, pairs, hw));
-      tm = std::min(tm, time_triangle_test<MtTest>(scene, gather, pairs, hm));
-    }
-    if (rep == 1) {
-      std::printf("wald_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", pairs.ray.size() / tw * 1e-6, pairs.ray.size(), hw, scene.triangles.size());
-      std::printf("mt_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", pairs.ray.size() / tm * 1e-6, pairs.ray.size(), hm, scene.triangles.size());
-    }
+  TestPairs pairs = tested_pairs(kd, gather, 32 * 16384);
+  std::size_t hw = 0, hm = 0, nw = 0, nm = 0;
+  double tw = kInf, tm = kInf;
+  for (int i = 0; i < 3; ++i) {
+    tw = std::min(tw, time_triangle_test<WaldTest>(scene, gather, pairs, hw, nw));
+    tm = std::min(tm, time_triangle_test<MtTest>(scene, gather, pairs, hm, nm));
   }
+  std::printf("wald_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", nw / tw * 1e-6, nw, hw, scene.triangles.size());
+  std::printf("mt_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", nm / tm * 1e-6, nm, hm, scene.triangles.size());
   return 0;
 }
 

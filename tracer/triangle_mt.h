@@ -1,5 +1,5 @@
 // Moller-Trumbore ray/triangle test (Moller & Trumbore 1997, "Fast, minimum storage
-// ray-triangle intersection"), with precomputed edges: 40-byte record. Cost: 1 division,
+// ray-triangle intersection"), with precomputed edges: 40-byte record. Cost: 1 division on a hit only,
 // two cross products, four dot products; one combined branch.
 #pragma once
 #include "tracer/math.h"
@@ -25,20 +25,26 @@ struct MtTest {
     const vec3 dir(d[0], d[1], d[2]);
     const vec3 p = glm::cross(dir, r.e2);
     const float det = glm::dot(r.e1, p);
-    const float inv = 1.0f / det;  // det == 0 gives inf/NaN, rejected below
+    // Scaled by |det| so the division waits for an accepted hit (as in Moller & Trumbore's
+    // culling variant), the same deferral WaldTest uses.
+    const float sign = std::copysign(1.0f, det), scale = std::abs(det);
     const vec3 s = vec3(o[0], o[1], o[2]) - r.v0;
-    const float u = glm::dot(s, p) * inv;
+    const float u = glm::dot(s, p) * sign;
     const vec3 q = glm::cross(s, r.e1);
-    const float v = glm::dot(dir, q) * inv;
-    const float t = glm::dot(r.e2, q) * inv;
-    // Same single combined branch as WaldTest, so the comparison measures arithmetic, not
-    // branch layout.
-    const bool accept = (t < hit.t) & (t > tmin) & (u >= 0.0f) & (v >= 0.0f) & (u + v <= 1.0f);
+    const float v = glm::dot(dir, q) * sign;
+    const float t = glm::dot(r.e2, q) * sign;
+    // Rounding bound of u and v (|s|.|p| and |d|.|q| sized terms cancel), as in WaldTest.
+    const float eps4 = 4.0f * std::numeric_limits<float>::epsilon();
+    const float slack_u = scale * kEdgeSlack + eps4 * glm::dot(glm::abs(s), glm::abs(p));
+    const float slack_v = scale * kEdgeSlack + eps4 * glm::dot(glm::abs(dir), glm::abs(q));
+    const bool accept = (t < hit.t * scale) & (t > tmin * scale) & (u >= -slack_u) & (v >= -slack_v) &
+                        (u + v <= scale + slack_u + slack_v);
     if (!accept) return false;
-    hit.t = t;
+    const float inv = 1.0f / scale;
+    hit.t = t * inv;
+    hit.u = u * inv;
+    hit.v = v * inv;
     hit.prim = r.prim;
-    hit.u = u;
-    hit.v = v;
     return true;
   }
 };

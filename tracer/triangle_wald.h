@@ -3,13 +3,19 @@
 // projected on its dominant axis k (n_u, n_v, n_d: normal divided by N_k, and N.A/N_k), and two
 // 2D edge equations giving the barycentrics beta, gamma directly from the projected hit point.
 //
-// Derivation (done here, not copied; the thesis' printed t formula has a sign slip that other
-// implementations flag): with P = O + tD on the plane P_k + n_u P_u + n_v P_v = n_d,
-//   t = (n_d - O_k - n_u O_u - n_v O_v) / (D_k + n_u D_u + n_v D_v).
-// With e1 = B - A and e2 = C - A projected to (u, v) and det = e1_u e2_v - e1_v e2_u:
-//   beta  = ( e2_v P_u - e2_u P_v + (A_v e2_u - A_u e2_v)) / det
-//   gamma = (-e1_v P_u + e1_u P_v + (A_u e1_v - A_v e1_u)) / det
-// Cost: 1 division, about 10 multiply-adds, one combined branch.
+// Derivation (done here and checked against Moller-Trumbore and Embree by tests, not taken from
+// the thesis, whose printed t formula other implementations report as a typo): with P = O + tD on the plane N.(P - A) = 0 divided by N_k, and
+// n_u = N_u/N_k, n_v = N_v/N_k,
+//   t = ((A_k - O_k) + n_u (A_u - O_u) + n_v (A_v - O_v)) / (D_k + n_u D_u + n_v D_v).
+// With e1 = B - A and e2 = C - A projected to (u, v), det = e1_u e2_v - e1_v e2_u, and the hit
+// relative to A, h = (O - A) + tD projected:
+//   beta  = ( e2_v h_u - e2_u h_v) / det,   gamma = (-e1_v h_u + e1_u h_v) / det.
+// One deliberate change from the thesis: it folds A into constants (n_d = N.A/N_k, and
+// offsets b_d, c_d), which subtracts numbers of the size of the coordinates and loses t and
+// the barycentrics to cancellation far from the origin or at short range (1e-3 relative error
+// at t = 0.01 in a 500-unit scene). Storing A in those three slots keeps the record at 48 bytes
+// and costs three subtractions.
+// Cost: about 16 multiply-adds and one combined branch; the division only on a hit.
 #pragma once
 #include "tracer/math.h"
 #include "tracer/scene.h"
@@ -17,11 +23,11 @@
 namespace octgi {
 
 struct alignas(16) WaldTriangle {
-  float n_u, n_v, n_d;
+  float n_u, n_v, a_k;
   std::uint32_t k;
-  float b_nu, b_nv, b_d;
+  float b_nu, b_nv, a_u;
   std::uint32_t prim;
-  float c_nu, c_nv, c_d;
+  float c_nu, c_nv, a_v;
   std::uint32_t pad;
 };
 static_assert(sizeof(WaldTriangle) == 48);
@@ -40,15 +46,15 @@ struct WaldTest {
     r.k = static_cast<std::uint32_t>(k);
     r.n_u = static_cast<float>(n[u] / n[k]);
     r.n_v = static_cast<float>(n[v] / n[k]);
-    r.n_d = static_cast<float>(glm::dot(n, a) / n[k]);
+    r.a_k = static_cast<float>(a[k]);
+    r.a_u = static_cast<float>(a[u]);
+    r.a_v = static_cast<float>(a[v]);
     dvec3 e1 = b - a, e2 = c - a;
     double det = e1[u] * e2[v] - e1[v] * e2[u];
     r.b_nu = static_cast<float>(e2[v] / det);
     r.b_nv = static_cast<float>(-e2[u] / det);
-    r.b_d = static_cast<float>((a[v] * e2[u] - a[u] * e2[v]) / det);
     r.c_nu = static_cast<float>(-e1[v] / det);
     r.c_nv = static_cast<float>(e1[u] / det);
-    r.c_d = static_cast<float>((a[u] * e1[v] - a[v] * e1[u]) / det);
     r.prim = prim;
     r.pad = 0;
     return r;
@@ -58,20 +64,34 @@ struct WaldTest {
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
     static constexpr std::uint32_t next[5] = {0, 1, 2, 0, 1};
     const std::uint32_t k = r.k, ku = next[k + 1], kv = next[k + 2];
+    const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;  // origin relative to vertex A
     const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
-    const float t = (r.n_d - o[k] - r.n_u * o[ku] - r.n_v * o[kv]) / denom;
-    const float hu = o[ku] + t * d[ku];
-    const float hv = o[kv] + t * d[kv];
-    const float beta = hu * r.b_nu + hv * r.b_nv + r.b_d;
-    const float gamma = hu * r.c_nu + hv * r.c_nv + r.c_d;
-    // One combined, well-predicted branch instead of four data-dependent ones; the comparisons
-    // also reject the NaN t of a ray parallel to the plane.
-    const bool accept = (t < hit.t) & (t > tmin) & (beta >= 0.0f) & (gamma >= 0.0f) & (beta + gamma <= 1.0f);
+    const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;  // t = t_num / denom
+    // Everything below is scaled by |denom| so the division waits for an accepted hit.
+    const float sign = std::copysign(1.0f, denom), scale = std::abs(denom);
+    const float t_scaled = t_num * sign;
+    const float hu = (du * denom + t_num * d[ku]) * sign;
+    const float hv = (dv * denom + t_num * d[kv]) * sign;
+    const float beta = hu * r.b_nu + hv * r.b_nv;
+    const float gamma = hu * r.c_nu + hv * r.c_nv;
+    // Rounding bound of beta and gamma: the hit point relative to A cancels |du|, |dv|-sized
+    // terms, so a ray from far away (relative to the triangle) needs a wider edge tolerance, or
+    // it slips between two neighbours through their shared edge. Scaled like beta and gamma.
+    const float slack = scale * kEdgeSlack +
+                        (4.0f * std::numeric_limits<float>::epsilon()) * scale *
+                            (std::abs(du) * (std::abs(r.b_nu) + std::abs(r.c_nu)) +
+                             std::abs(dv) * (std::abs(r.b_nv) + std::abs(r.c_nv)));
+    // One combined branch: measured faster inside the traversal than the thesis' early exit on
+    // the t range (whose outcome is data-dependent and mispredicts); a parallel ray (scale 0)
+    // fails the t comparisons.
+    const bool accept = (t_scaled < hit.t * scale) & (t_scaled > tmin * scale) & (beta >= -slack) &
+                        (gamma >= -slack) & (beta + gamma <= scale + slack);
     if (!accept) return false;
-    hit.t = t;
+    const float inv = 1.0f / scale;
+    hit.t = t_scaled * inv;
+    hit.u = beta * inv;
+    hit.v = gamma * inv;
     hit.prim = r.prim;
-    hit.u = beta;
-    hit.v = gamma;
     return true;
   }
 };
