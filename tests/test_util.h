@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "tracer/rng.h"
 #include "tracer/scene.h"
 
 namespace octgi::test {
@@ -40,12 +41,12 @@ inline void add_quad(Scene& s, vec3 a, vec3 b, vec3 c, vec3 d, std::uint32_t mat
 inline void add_inward_box(Scene& s, vec3 lo, vec3 hi, std::uint32_t mat) {
   vec3 p[8];
   for (int i = 0; i < 8; ++i) p[i] = vec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
-  add_quad(s, p[0], p[2], p[3], p[1], mat);  // z = lo, normal +z
-  add_quad(s, p[4], p[5], p[7], p[6], mat);  // z = hi, normal -z
-  add_quad(s, p[0], p[1], p[5], p[4], mat);  // y = lo, normal +y
-  add_quad(s, p[2], p[6], p[7], p[3], mat);  // y = hi, normal -y
-  add_quad(s, p[0], p[4], p[6], p[2], mat);  // x = lo, normal +x
-  add_quad(s, p[1], p[3], p[7], p[5], mat);  // x = hi, normal -x
+  add_quad(s, p[0], p[1], p[3], p[2], mat);  // z = lo, normal +z
+  add_quad(s, p[4], p[6], p[7], p[5], mat);  // z = hi, normal -z
+  add_quad(s, p[0], p[4], p[5], p[1], mat);  // y = lo, normal +y
+  add_quad(s, p[2], p[3], p[7], p[6], mat);  // y = hi, normal -y
+  add_quad(s, p[0], p[2], p[6], p[4], mat);  // x = lo, normal +x
+  add_quad(s, p[1], p[5], p[7], p[3], mat);  // x = hi, normal -x
 }
 
 // Icosphere of radius r about c, subdivided `levels` times; outward winding, shared vertices.

@@ -70,6 +70,9 @@ void Scene::finalize() {
   }
   for (double c : cdf) emitter_cdf.push_back(static_cast<float>(c / acc));
   if (!emitter_cdf.empty()) emitter_cdf.back() = 1.0f;
+  emitter_pdf_area.assign(triangles.size(), 0.0f);
+  for (std::size_t k = 0; k < emitters.size(); ++k)
+    emitter_pdf_area[emitters[k]] = (emitter_cdf[k] - (k > 0 ? emitter_cdf[k - 1] : 0.0f)) / triangle_area(emitters[k]);
   camera.prepare();
 }
 

@@ -59,6 +59,7 @@ struct Scene {
   // Area lights: emissive triangles and their CDF by power (area * luminance(emission)).
   std::vector<std::uint32_t> emitters;
   std::vector<float> emitter_cdf;
+  std::vector<float> emitter_pdf_area;  // per triangle: density of sample_area_light, 0 if not emissive
   float emitter_area_total = 0.0f;
 
   const Material& material(std::uint32_t prim) const { return materials[material_of[prim]]; }

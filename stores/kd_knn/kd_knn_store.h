@@ -1,0 +1,83 @@
+// kd_knn: Jensen's photon-map irradiance estimate (Jensen 2001, eq. 7.6 with a kernel): the k
+// nearest photons within max_radius, photons whose surface normal disagrees with the query's
+// dropped, and E = norm(r^2) * sum P_i w(d_i, r) with r the distance to the k-th neighbour.
+// Fewer than min_photons accepted photons give zero. Engines (same photons, same estimate):
+//   own       left-balanced heap-order kd-tree (photon_kdtree.h), photons in tree order
+//   nanoflann nanoflann::KDTreeSingleIndexAdaptor, leaf size 10
+//   flann     FLANN's exact KDTreeSingleIndex, leaf size 10
+// Cost per query: O(log N + k log k); memory: the tree plus 28 bytes of payload per photon.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "stores/irradiance_store.h"
+#include "stores/kd_knn/photon_kdtree.h"
+#include "stores/kernels.h"
+
+namespace octgi {
+
+struct KdKnnParams {
+  int k = 50;                      //!< neighbours per estimate
+  std::string filter = "biweight"; //!< biweight (the paper's K) or cone
+  float cone_k = 1.1f;             //!< cone filter slope (Jensen's k >= 1)
+  float max_radius = 0.0f;         //!< search radius cap in scene units; 0: 5% of the scene diagonal
+  float normal_cos = 0.5f;         //!< keep photons with dot(photon normal, query normal) above this
+  int min_photons = 8;             //!< fewer accepted photons: return black
+  std::string engine = "own";      //!< own | nanoflann | flann
+  int threads = 0;                 //!< build threads, 0: all cores
+
+  template <class V>
+  void visit(V& v) {
+    v("k", k, "neighbours per estimate");
+    v("filter", filter, "biweight | cone");
+    v("cone_k", cone_k, "cone filter slope (>= 1)");
+    v("max_radius", max_radius, "search radius cap (scene units), 0: 5% of the scene diagonal");
+    v("normal_cos", normal_cos, "minimum dot(photon normal, query normal)");
+    v("min_photons", min_photons, "fewer accepted photons give black");
+    v("engine", engine, "own | nanoflann | flann");
+    v("threads", threads, "build threads, 0: all cores");
+  }
+};
+
+class KdKnnStore {
+ public:
+  using Params = KdKnnParams;
+  static constexpr std::string_view name = "kd_knn";
+
+  KdKnnStore();
+  ~KdKnnStore();
+  KdKnnStore(KdKnnStore&&) noexcept;
+  KdKnnStore& operator=(KdKnnStore&&) noexcept;
+
+  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  Rgb irradiance(const vec3& x, const vec3& n) const;
+  std::size_t memory_bytes() const;
+  std::size_t size() const { return normals_.size(); }
+  const Params& params() const { return params_; }
+  float max_radius() const { return std::sqrt(max_d2_); }
+
+  // The k nearest photons (indices into the photon list given to build), nearest first; for
+  // engine-agreement tests. Does not apply the normal test.
+  std::vector<std::uint32_t> neighbours(const vec3& x, int k) const;
+
+ private:
+  struct External;  // nanoflann / flann indices
+  int gather(const vec3& x, int k, Neighbour* out) const;
+
+  Params params_;
+  Kernel kernel_ = Kernel::biweight;
+  float max_d2_ = kInf;
+  int engine_ = 0;
+  PhotonKdTree tree_;
+  std::unique_ptr<External> external_;
+  std::vector<std::uint32_t> original_;  // payload slot -> index in the input photon list
+  std::vector<vec3> normals_;            // payload in engine order
+  std::vector<Rgb> powers_;
+};
+
+static_assert(IrradianceStore<KdKnnStore>);
+
+// Validates the engine/filter names; throws std::invalid_argument with the valid choices.
+void validate(const KdKnnParams& p);
+
+}  // namespace octgi

@@ -1,0 +1,55 @@
+// kd_precomputed store; see kd_precomputed_store.h.
+#include "stores/kd_precomputed/kd_precomputed_store.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "tracer/parallel.h"
+
+namespace octgi {
+
+BuildStats KdPrecomputedStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+  if (!(params.fraction > 0.0f && params.fraction <= 1.0f)) throw std::invalid_argument("fraction must lie in (0, 1]");
+  auto t0 = std::chrono::steady_clock::now();
+  KdKnnStore knn;
+  BuildStats knn_stats = knn.build(scene, photons, params.knn);
+  auto t1 = std::chrono::steady_clock::now();
+  // Evenly spaced selection: photon i is chosen when floor((i + 1) f) > floor(i f).
+  std::vector<std::uint32_t> chosen;
+  const double f = params.fraction;
+  for (std::size_t i = 0; i < photons.size(); ++i)
+    if (std::floor((i + 1) * f) > std::floor(i * f)) chosen.push_back(static_cast<std::uint32_t>(i));
+  std::vector<Rgb> e(chosen.size());
+  const int threads = params.knn.threads > 0 ? params.knn.threads : default_threads();
+  parallel_for(chosen.size(), threads, 1024, [&](std::size_t b, std::size_t end, int) {
+    for (std::size_t i = b; i < end; ++i) {
+      const Photon& p = photons[chosen[i]];
+      e[i] = knn.irradiance(p.position, p.normal);
+    }
+  });
+  auto t2 = std::chrono::steady_clock::now();
+  std::vector<vec3> pts(chosen.size());
+  for (std::size_t i = 0; i < chosen.size(); ++i) pts[i] = photons[chosen[i]].position;
+  std::vector<std::uint32_t> order = tree_.build(pts, threads);
+  normals_.resize(order.size());
+  irradiance_.resize(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    normals_[i] = photons[chosen[order[i]]].normal;
+    irradiance_[i] = e[order[i]];
+  }
+  const float radius = params.lookup_radius > 0 ? params.lookup_radius : knn.max_radius();
+  max_d2_ = radius * radius;
+  lookup_cos_ = params.lookup_cos;
+  auto t3 = std::chrono::steady_clock::now();
+  auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  BuildStats s;
+  s.build_s = secs(t0, t3);
+  s.photons_stored = photons.size();
+  s.memory_bytes = memory_bytes();
+  s.detail = "balance_s=" + std::to_string(secs(t0, t1)) + ";precompute_s=" + std::to_string(secs(t1, t2)) +
+             ";lookup_build_s=" + std::to_string(secs(t2, t3)) + ";precomputed_points=" + std::to_string(chosen.size()) +
+             ";knn_memory_bytes=" + std::to_string(knn_stats.memory_bytes);
+  return s;
+}
+
+}  // namespace octgi

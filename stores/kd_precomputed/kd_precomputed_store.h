@@ -1,0 +1,53 @@
+// kd_precomputed (Christensen 1999, "Faster photon map global illumination"): irradiance is
+// estimated once with kd_knn at a fraction of the photons (default 1/4, the paper's baseline),
+// then a query returns the irradiance of the single nearest precomputed point whose normal
+// agrees with the query's (dot > lookup_cos), black if none lies within the lookup radius.
+// Build: kd_knn balance + fraction * N estimates + one more balance. Query: one filtered 1-NN
+// descent of a heap-order kd-tree, O(log M). Memory: 16 + 24 bytes per precomputed point.
+#pragma once
+#include "stores/irradiance_store.h"
+#include "stores/kd_knn/kd_knn_store.h"
+
+namespace octgi {
+
+struct KdPrecomputedParams {
+  KdKnnParams knn;              //!< the estimate at the precomputed points
+  float fraction = 0.25f;       //!< share of photons that carry a precomputed irradiance
+  float lookup_cos = 0.7f;      //!< normal agreement required of the nearest point
+  float lookup_radius = 0.0f;   //!< 0: the estimate's max_radius
+
+  template <class V>
+  void visit(V& v) {
+    knn.visit(v);
+    v("fraction", fraction, "share of photons with precomputed irradiance, (0, 1]");
+    v("lookup_cos", lookup_cos, "minimum dot(point normal, query normal) of the lookup");
+    v("lookup_radius", lookup_radius, "lookup radius cap (scene units), 0: max_radius");
+  }
+};
+
+class KdPrecomputedStore {
+ public:
+  using Params = KdPrecomputedParams;
+  static constexpr std::string_view name = "kd_precomputed";
+
+  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  Rgb irradiance(const vec3& x, const vec3& n) const {
+    const std::uint32_t i = tree_.nearest(x, max_d2_, [&](std::uint32_t j) { return glm::dot(normals_[j], n) > lookup_cos_; });
+    return i == kNoPrim ? Rgb(0.0f) : irradiance_[i];
+  }
+  std::size_t memory_bytes() const {
+    return tree_.memory_bytes() + normals_.size() * sizeof(vec3) + irradiance_.size() * sizeof(Rgb);
+  }
+  std::size_t size() const { return normals_.size(); }
+
+ private:
+  PhotonKdTree tree_;
+  std::vector<vec3> normals_;   // tree order
+  std::vector<Rgb> irradiance_; // tree order
+  float max_d2_ = kInf;
+  float lookup_cos_ = 0.7f;
+};
+
+static_assert(IrradianceStore<KdPrecomputedStore>);
+
+}  // namespace octgi

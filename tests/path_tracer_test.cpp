@@ -1,0 +1,134 @@
+// The reference path tracer converges to the analytic scenes, and its Cornell image carries the
+// same energy as a final gather over a dense photon map. Also: the gatherer is deterministic.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "stores/kd_knn/kd_knn_store.h"
+#include "tests/store_checks.h"
+#include "tracer/gather.h"
+#include "tracer/metrics.h"
+#include "tracer/path_tracer.h"
+
+namespace octgi {
+namespace {
+
+double mean_luminance(const Image& img) {
+  double s = 0;
+  for (const Rgb& p : img.pixels) s += luminance(p);
+  return s / static_cast<double>(img.pixels.size());
+}
+
+TEST(PathTracer, IrradianceOverPlaneUnderPointLightIsExact) {
+  test::PointLightPlane p = test::point_light_plane();
+  KdWaldTracer tracer(p.scene);
+  for (int i = 0; i < 20; ++i) {
+    vec3 x(0.1f * i, 0.0f, -0.05f * i);
+    Rgb e = reference_irradiance(p.scene, tracer, x, vec3(0, 1, 0), 4, 1, i);
+    EXPECT_NEAR(e.r, p.exact(x), 1e-3 * p.exact(x));
+  }
+}
+
+TEST(PathTracer, FurnaceIrradianceIsPiLeOverOneMinusRho) {
+  test::Furnace f = test::furnace();
+  KdWaldTracer tracer(f.scene);
+  double sum = 0;
+  auto pts = test::furnace_points(64, 3);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    sum += luminance(reference_irradiance(f.scene, tracer, pts[i].position, pts[i].normal, 256, 2, i));
+  // 64 points x 256 MIS samples: standard error well under 0.5%; tolerance 1%.
+  std::printf("furnace reference irradiance %.4f, exact %.4f\n", sum / pts.size(), f.exact());
+  EXPECT_NEAR(sum / pts.size(), f.exact(), 0.01 * f.exact());
+}
+
+TEST(PathTracer, FurnaceImageIsLeOverOneMinusRhoEverywhere) {
+  test::Furnace f = test::furnace(1.0f, 0.5f);
+  KdWaldTracer tracer(f.scene);
+  PathParams pp;
+  pp.width = pp.height = 32;
+  pp.spp = 64;
+  pp.progress = false;
+  Image img = render_path_traced(f.scene, tracer, pp);
+  const double expect = f.le / (1.0 - f.rho);  // Le + rho/pi * pi Le / (1 - rho)
+  EXPECT_NEAR(mean_luminance(img), expect, 0.005 * expect);  // MIS: no corner fireflies
+}
+
+TEST(PathTracer, CornellEnergyMatchesFinalGatherOverDensePhotonMap) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PathParams pp;
+  pp.width = pp.height = 64;
+  pp.spp = 256;
+  pp.progress = false;
+  Image ref = render_path_traced(scene, tracer, pp);
+  PhotonParams php;
+  php.emitted = 400000;
+  php.progress = false;
+  auto photons = trace_photon_list(scene, tracer, php);
+  KdKnnStore store;
+  KdKnnParams kp;
+  kp.k = 100;
+  store.build(scene, photons, kp);
+  GatherParams gp;
+  gp.width = gp.height = 64;
+  gp.spp = 4;
+  gp.gather_rays = 64;
+  gp.progress = false;
+  Image fg = render_gather(scene, tracer, store, gp);
+  auto mask = emitter_mask(scene, tracer, 64, 64);
+  double a = 0, b = 0;
+  for (std::size_t i = 0; i < ref.pixels.size(); ++i)
+    if (!mask[i]) a += luminance(ref.pixels[i]), b += luminance(fg.pixels[i]);
+  ImageError err = image_error(fg, ref, mask);
+  std::printf("cornell 64x64: path traced mean %.4f, final gather mean %.4f (%.2f%%), relMSE %.4f, SMAPE %.4f\n",
+              a / ref.pixels.size(), b / ref.pixels.size(), 100 * (b / a - 1), err.relmse, err.smape);
+  EXPECT_NEAR(b / a, 1.0, 0.04);  // "within a few percent": 4%
+}
+
+TEST(Gatherer, ImagesAreBitIdenticalForOneAndTwoThreads) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PhotonParams php;
+  php.emitted = 50000;
+  php.progress = false;
+  auto photons = trace_photon_list(scene, tracer, php);
+  KdKnnStore store;
+  store.build(scene, photons, KdKnnParams{});
+  for (RenderMode mode : {RenderMode::direct_visualization, RenderMode::final_gather}) {
+    GatherParams gp;
+    gp.mode = mode;
+    gp.width = gp.height = 40;
+    gp.gather_rays = 16;
+    gp.progress = false;
+    gp.threads = 1;
+    GatherStats s1, s2;
+    Image one = render_gather(scene, tracer, store, gp, &s1);
+    gp.threads = 2;
+    Image two = render_gather(scene, tracer, store, gp, &s2);
+    EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Rgb)));
+    EXPECT_EQ(s1.queries, s2.queries);
+    EXPECT_GT(s1.queries, 0u);
+    EXPECT_GT(mean_luminance(one), 0.0);
+  }
+}
+
+TEST(Gatherer, RecordsGatherHitQueryPointsInTileOrder) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  KdKnnStore store;
+  store.build(scene, {}, KdKnnParams{});
+  GatherParams gp;
+  gp.width = gp.height = 32;
+  gp.gather_rays = 8;
+  gp.record_every = 4;
+  gp.progress = false;
+  GatherStats st;
+  std::vector<QueryPoint> pts;
+  render_gather(scene, tracer, store, gp, &st, &pts);
+  // Every 4th query of each tile (4 tiles of 16x16).
+  EXPECT_NEAR(static_cast<double>(pts.size()), st.queries / 4.0, 4.0);
+  for (const QueryPoint& q : pts) EXPECT_NEAR(glm::length(q.normal), 1.0f, 1e-4f);
+}
+
+}  // namespace
+}  // namespace octgi
