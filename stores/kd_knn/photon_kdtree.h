@@ -6,6 +6,8 @@
 // passing a predicate (Christensen 1999's normal-checked lookup). O(log N + k log k) expected.
 #pragma once
 #include <algorithm>
+#include <cstdlib>
+#include <memory>
 #include <cstdint>
 #include <vector>
 
@@ -29,6 +31,8 @@ class PhotonKdTree {
   vec3 position(std::uint32_t i) const { return vec3(nodes_[i].x, nodes_[i].y, nodes_[i].z); }
 
   // Up to k nearest points with d2 < max_d2, as a max-heap in out[0..count) (unsorted).
+  // The heap is formed only once k candidates exist (Jensen's lazy heap), and each visit
+  // prefetches the grandchildren, which share one cache line in heap order.
   int knn(const vec3& q, int k, float max_d2, Neighbour* out) const {
     if (nodes_.empty() || k <= 0) return 0;
     const std::uint32_t n = static_cast<std::uint32_t>(nodes_.size());
@@ -45,14 +49,18 @@ class PhotonKdTree {
       if (t.plane_d2 >= r2) continue;
       std::uint32_t i = t.node;
       while (i < n) {
+        const std::uint32_t grandchildren = 4 * i + 3;
+        if (grandchildren < n) __builtin_prefetch(&nodes_[grandchildren]);
         const Node& nd = nodes_[i];
         const float dx = q.x - nd.x, dy = q.y - nd.y, dz = q.z - nd.z;
         const float d2 = dx * dx + dy * dy + dz * dz;
         if (d2 < r2) {
           if (count < k) {
             out[count++] = {d2, i};
-            std::push_heap(out, out + count);
-            if (count == k) r2 = out[0].d2;
+            if (count == k) {
+              std::make_heap(out, out + count);
+              r2 = out[0].d2;
+            }
           } else {
             std::pop_heap(out, out + count);
             out[count - 1] = {d2, i};
@@ -110,7 +118,22 @@ class PhotonKdTree {
     float x, y, z;
     std::uint32_t axis;
   };
-  std::vector<Node> nodes_;
+  // Node i lives at storage_[i + 1] in a 64-byte-aligned block, so the four grandchildren
+  // 4i+3 .. 4i+6 of any node fill exactly one cache line.
+  struct AlignedNodes {
+    std::unique_ptr<Node[], void (*)(void*)> storage{nullptr, &std::free};
+    std::size_t count = 0;
+    void resize(std::size_t n) {
+      std::size_t bytes = ((n + 1) * sizeof(Node) + 63) / 64 * 64;
+      storage.reset(static_cast<Node*>(std::aligned_alloc(64, bytes)));
+      count = n;
+    }
+    Node& operator[](std::size_t i) { return storage[i + 1]; }
+    const Node& operator[](std::size_t i) const { return storage[i + 1]; }
+    std::size_t size() const { return count; }
+    bool empty() const { return count == 0; }
+  };
+  AlignedNodes nodes_;
 };
 
 }  // namespace octgi

@@ -1,0 +1,149 @@
+// bench_stores: every irradiance store on the same photons and the same query points.
+// Photons are traced once on the scene (default cornell_bunnies, about 3M stored); the query
+// points are the hit points of a small final gather, recorded in gather order. Each store is
+// built, then queried over all points on one thread (best of 3 passes).
+//   bench_stores [--csv] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
+// `--csv` prints one row per store and engine; without it Google Benchmark runs the query loops.
+// trace_s + build_s is the store's whole photon phase (see the column notes in results/README.md).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "experiments/lib/store_table.h"
+#include "tracer/gather.h"
+#include "tracer/photons.h"
+
+using namespace octgi;
+
+namespace {
+
+struct Options {
+  std::string scene = std::string(OCTGI_SOURCE_DIR) + "/experiments/scenes/cornell_bunnies.toml";
+  std::size_t emitted = 900000;
+  int threads = 1;
+  std::string tracer = "kd_wald";
+  int query_image = 96;  // final gather of query_image^2 pixels x 16 rays records the points
+  bool csv = false;
+};
+
+struct Workload {
+  Scene scene;
+  std::vector<Photon> photons;
+  PhotonStats photon_stats;
+  std::vector<QueryPoint> queries;
+};
+
+Workload make_workload(const Options& opt) {
+  Workload w;
+  w.scene = load_scene(opt.scene);
+  AnyTracer tracer = make_tracer(opt.tracer, w.scene);
+  with_tracer(tracer, [&](const auto& tr) {
+    PhotonParams pp;
+    pp.emitted = opt.emitted;
+    pp.seed = 1;
+    pp.threads = opt.threads;
+    w.photons = trace_photon_list(w.scene, tr, pp, &w.photon_stats);
+    KdKnnStore none;
+    none.build(w.scene, {}, KdKnnParams{});
+    GatherParams gp;
+    gp.width = gp.height = opt.query_image;
+    gp.gather_rays = 16;
+    gp.record_every = 1;
+    gp.progress = false;
+    render_gather(w.scene, tr, none, gp, nullptr, &w.queries);
+  });
+  return w;
+}
+
+template <class S>
+double time_queries(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
+  double best = kInf;
+  for (int rep = 0; rep < 3; ++rep) {
+    Rgb sum(0.0f);
+    auto t0 = std::chrono::steady_clock::now();
+    for (const QueryPoint& p : q) sum += store.irradiance(p.position, p.normal);
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    checksum = luminance(sum);
+  }
+  return best;
+}
+
+struct Run {
+  std::string store, engine;
+  ParamMap params;
+};
+
+std::vector<Run> runs(int threads) {
+  auto num = [](long long v) { return ParamValue{v, 0}; };
+  auto str = [](const char* s) { return ParamValue{std::string(s), 0}; };
+  std::vector<Run> r;
+  for (const char* e : {"own", "nanoflann", "flann"})
+    r.push_back({"kd_knn", e, {{"k", num(50)}, {"engine", str(e)}, {"threads", num(threads)}}});
+  r.push_back({"kd_precomputed", "own", {{"k", num(50)}, {"engine", str("own")}, {"threads", num(threads)}}});
+  return r;
+}
+
+int run_csv(const Options& opt) {
+  Workload w = make_workload(opt);
+  std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,trace_s,build_s,memory_bytes,"
+              "bytes_per_photon,threads,checksum,detail\n");
+  for (const Run& run : runs(opt.threads)) {
+    AnyStore store = make_store(run.store, run.params);
+    with_store(store, [&](auto& s, auto& params) {
+      BuildStats b = s.build(w.scene, w.photons, params);
+      double checksum = 0;
+      double secs = time_queries(s, w.queries, checksum);
+      std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", run.store.c_str(), run.engine.c_str(),
+                  w.photon_stats.emitted, b.photons_stored, w.queries.size(), 1e9 * secs / w.queries.size(),
+                  w.photon_stats.seconds, b.build_s, b.memory_bytes,
+                  static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored), opt.threads,
+                  checksum, b.detail.c_str());
+      std::fflush(stdout);
+    });
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--csv") opt.csv = true;
+    else if (a == "--scene" && i + 1 < argc) opt.scene = argv[++i];
+    else if (a == "--emitted" && i + 1 < argc) opt.emitted = std::stoul(argv[++i]);
+    else if (a == "--threads" && i + 1 < argc) opt.threads = std::stoi(argv[++i]);
+    else if (a == "--tracer" && i + 1 < argc) opt.tracer = argv[++i];
+    else if (a == "--query-image" && i + 1 < argc) opt.query_image = std::stoi(argv[++i]);
+    else rest.push_back(argv[i]);
+  }
+  try {
+    if (opt.csv) return run_csv(opt);
+    static Workload w = make_workload(opt);
+    for (const Run& run : runs(opt.threads)) {
+      auto store = std::make_shared<AnyStore>(make_store(run.store, run.params));
+      with_store(*store, [&](auto& s, auto& params) { s.build(w.scene, w.photons, params); });
+      benchmark::RegisterBenchmark((run.store + "/" + run.engine).c_str(), [store](benchmark::State& st) {
+        double checksum = 0;
+        for (auto _ : st)
+          with_store(*store, [&](auto& s, auto&) {
+            for (const QueryPoint& p : w.queries) benchmark::DoNotOptimize(s.irradiance(p.position, p.normal));
+          });
+        st.counters["ns/query"] = benchmark::Counter(static_cast<double>(w.queries.size()) * st.iterations(),
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+        (void)checksum;
+      })->Unit(benchmark::kMillisecond);
+    }
+    int n = static_cast<int>(rest.size());
+    benchmark::Initialize(&n, rest.data());
+    benchmark::RunSpecifiedBenchmarks();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_stores: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
