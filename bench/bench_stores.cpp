@@ -70,6 +70,27 @@ double time_queries(const S& store, const std::vector<QueryPoint>& q, double& ch
   return best;
 }
 
+// The gatherer's batching: consecutive recorded points in batches of one pixel sample's
+// gather rays (16 here), through query_batch (lock-step where the store has it).
+template <class S>
+double time_batched(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
+  constexpr std::size_t kBatch = 16;
+  double best = kInf;
+  Rgb out[kBatch];
+  for (int rep = 0; rep < 3; ++rep) {
+    Rgb sum(0.0f);
+    auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < q.size(); i += kBatch) {
+      const std::size_t n = std::min(kBatch, q.size() - i);
+      query_batch(store, q.data() + i, out, n);
+      for (std::size_t k = 0; k < n; ++k) sum += out[k];
+    }
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    checksum = luminance(sum);
+  }
+  return best;
+}
+
 struct Run {
   std::string store, engine;
   ParamMap params;
@@ -82,21 +103,26 @@ std::vector<Run> runs(int threads) {
   for (const char* e : {"own", "nanoflann", "flann"})
     r.push_back({"kd_knn", e, {{"k", num(50)}, {"engine", str(e)}, {"threads", num(threads)}}});
   r.push_back({"kd_precomputed", "own", {{"k", num(50)}, {"engine", str("own")}, {"threads", num(threads)}}});
+  for (long long depth : {9, 10})
+    r.push_back({"octree_splat", "depth" + std::to_string(depth), {{"depth", num(depth)}, {"threads", num(threads)}}});
   return r;
 }
 
 int run_csv(const Options& opt) {
   Workload w = make_workload(opt);
-  std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,trace_s,build_s,memory_bytes,"
-              "bytes_per_photon,threads,checksum,detail\n");
+  std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_batched,trace_s,build_s,"
+              "memory_bytes,bytes_per_photon,threads,checksum,detail\n");
   for (const Run& run : runs(opt.threads)) {
     AnyStore store = make_store(run.store, run.params);
     with_store(store, [&](auto& s, auto& params) {
       BuildStats b = s.build(w.scene, w.photons, params);
       double checksum = 0;
-      double secs = time_queries(s, w.queries, checksum);
-      std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", run.store.c_str(), run.engine.c_str(),
+      double secs = time_queries(s, w.queries, checksum), checksum_batched = 0;
+      double batched = time_batched(s, w.queries, checksum_batched);
+      if (checksum_batched != checksum) std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", run.store.c_str());
+      std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", run.store.c_str(), run.engine.c_str(),
                   w.photon_stats.emitted, b.photons_stored, w.queries.size(), 1e9 * secs / w.queries.size(),
+                  1e9 * batched / w.queries.size(),
                   w.photon_stats.seconds, b.build_s, b.memory_bytes,
                   static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored), opt.threads,
                   checksum, b.detail.c_str());

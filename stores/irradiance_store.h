@@ -47,4 +47,25 @@ concept IrradianceStore = requires(S s, const S& cs, const Scene& scene, const s
   { cs.memory_bytes() } -> std::convertible_to<std::size_t>;
 };
 
+// A query point with its surface normal (the side the query looks from).
+struct QueryPoint {
+  vec3 position, normal;
+};
+
+// Optional batched queries (a store may overlap the memory latency of many descents).
+template <class S>
+concept BatchIrradianceStore = IrradianceStore<S> && requires(const S& cs, const QueryPoint* q, Rgb* out, std::size_t n) {
+  { cs.irradiance_batch(q, out, n) } -> std::same_as<void>;
+};
+
+// Queries n points through the store's batch path if it has one, one by one otherwise.
+template <IrradianceStore S>
+void query_batch(const S& store, const QueryPoint* q, Rgb* out, std::size_t n) {
+  if constexpr (BatchIrradianceStore<S>) {
+    store.irradiance_batch(q, out, n);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) out[i] = store.irradiance(q[i].position, q[i].normal);
+  }
+}
+
 }  // namespace octgi

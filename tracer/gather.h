@@ -7,9 +7,10 @@
 //                         again (light sampling has them).
 // Pixels: spp stratified jittered samples, gather directions on a Fibonacci lattice with a
 // per-pixel Cranley-Patterson shift. Pixel p draws from stream (seed, p): deterministic for any
-// thread count. Threads take 16x16 tiles. Store queries are counted exactly; their time is
-// measured on every 16th query (two clock reads, clock overhead subtracted) and scaled, so
-// timing does not slow the loop it measures.
+// thread count. Threads take 16x16 tiles. The gather hits of a pixel sample go to the store as
+// one batch (query_batch: lock-step descents where the store offers them, a loop otherwise).
+// Queries are counted exactly; their time is measured on every 16th batch (two clock reads,
+// clock overhead subtracted) and scaled, so timing does not slow the loop it measures.
 #pragma once
 #include <atomic>
 #include <chrono>
@@ -35,10 +36,6 @@ struct GatherParams {
   int threads = 0;               //!< 0: all cores
   std::size_t record_every = 0;  //!< record every m-th store query point (0: none)
   bool progress = true;
-};
-
-struct QueryPoint {
-  vec3 position, normal;
 };
 
 struct GatherStats {
@@ -99,17 +96,28 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
     for (std::size_t tile = tb; tile < te; ++tile) {
       std::size_t queries = 0, timed = 0, sample_counter = 0;
       double ns = 0;
-      auto query = [&](const vec3& x, const vec3& n) -> Rgb {
-        ++queries;
-        if (recorded && p.record_every && queries % p.record_every == 0) tile_records[tile].push_back({x, n});
-        if ((++sample_counter & 15u) != 0) return store.irradiance(x, n);
+      // Queries go to the store in batches (all gather hits of one pixel sample), so stores
+      // with a batch path overlap their memory latency; every 16th batch is timed.
+      auto query = [&](const QueryPoint* pts, Rgb* out, std::size_t n) {
+        if (recorded && p.record_every)
+          for (std::size_t i = 0; i < n; ++i)
+            if ((queries + i + 1) % p.record_every == 0) tile_records[tile].push_back(pts[i]);
+        queries += n;
+        if ((++sample_counter & 15u) != 0) {
+          query_batch(store, pts, out, n);
+          return;
+        }
         auto a = std::chrono::steady_clock::now();
-        Rgb e = store.irradiance(x, n);
+        query_batch(store, pts, out, n);
         auto b = std::chrono::steady_clock::now();
         ns += std::max(0.0, std::chrono::duration<double, std::nano>(b - a).count() - overhead);
-        ++timed;
-        return e;
+        timed += n;
       };
+      thread_local std::vector<QueryPoint> pts;
+      thread_local std::vector<Rgb> albedo, answer;
+      pts.resize(std::max(1, p.gather_rays));
+      albedo.resize(pts.size());
+      answer.resize(pts.size());
       const int x0 = static_cast<int>(tile % tiles_x) * kTile, y0 = static_cast<int>(tile / tiles_x) * kTile;
       for (int y = y0; y < std::min(y0 + kTile, cam.height); ++y) {
         for (int x = x0; x < std::min(x0 + kTile, cam.width); ++x) {
@@ -125,12 +133,15 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
             const Material& m = scene.material(hit.prim);
             Rgb l = sp.front ? m.emission : Rgb(0.0f);
             if (p.mode == RenderMode::direct_visualization) {
-              l += m.albedo / kPi * query(sp.position, sp.normal);
+              pts[0] = QueryPoint{sp.position, sp.normal};
+              query(pts.data(), answer.data(), 1);
+              l += m.albedo / kPi * answer[0];
             } else {
               Rgb e = direct_irradiance(scene, tracer, sp, rng, p.direct_samples);
               Rgb indirect(0.0f);
               const vec3 origin = offset_origin(sp.position, sp.normal);
               const float shift_u = rng.uniform(), shift_v = rng.uniform();
+              std::size_t hits = 0;
               for (int g = 0; g < p.gather_rays; ++g) {
                 float u1, u2;
                 detail::stratified_2d(g, p.gather_rays, shift_u, shift_v, u1, u2);
@@ -138,8 +149,11 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
                 Hit gh = tracer.intersect(gray);
                 if (!gh.found()) continue;
                 const SurfacePoint gp = surface_at(scene, gray, gh);
-                indirect += scene.material(gh.prim).albedo * query(gp.position, gp.normal);
+                pts[hits] = QueryPoint{gp.position, gp.normal};
+                albedo[hits++] = scene.material(gh.prim).albedo;
               }
+              if (hits) query(pts.data(), answer.data(), hits);
+              for (std::size_t h = 0; h < hits; ++h) indirect += albedo[h] * answer[h];
               if (p.gather_rays > 0) e += indirect / static_cast<float>(p.gather_rays);
               l += m.albedo / kPi * e;
             }

@@ -72,6 +72,7 @@ const Entry kStoreTypes[] = {
     {"kd_knn", &configure<KdKnnStore>, &describe<KdKnnStore>},
     {"kd_precomputed", &configure<KdPrecomputedStore>, &describe<KdPrecomputedStore>},
     {"reference", &configure<ReferenceStore>, &describe<ReferenceStore>},
+    {"octree_splat", &configure<OctreeSplatStore>, &describe<OctreeSplatStore>},
 };
 
 }  // namespace

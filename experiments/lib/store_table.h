@@ -12,6 +12,7 @@
 
 #include "stores/kd_knn/kd_knn_store.h"
 #include "stores/kd_precomputed/kd_precomputed_store.h"
+#include "stores/octree_splat/octree_splat_store.h"
 #include "stores/reference/reference_store.h"
 
 namespace octgi {
@@ -31,7 +32,8 @@ struct Configured {
 };
 
 using AnyStore = std::variant<std::unique_ptr<Configured<KdKnnStore>>, std::unique_ptr<Configured<KdPrecomputedStore>>,
-                              std::unique_ptr<Configured<ReferenceStore>>>;
+                              std::unique_ptr<Configured<ReferenceStore>>,
+                              std::unique_ptr<Configured<OctreeSplatStore>>>;
 
 const std::vector<std::string>& store_names();
 

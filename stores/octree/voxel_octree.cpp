@@ -1,0 +1,276 @@
+// Voxelization and breadth-first octree layout; see voxel_octree.h.
+#include "stores/octree/voxel_octree.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "stores/octree/tri_box.h"
+#include "tracer/parallel.h"
+
+namespace octgi {
+namespace {
+
+std::uint64_t spread_bits(std::uint64_t x) {  // 21 bits -> every third bit
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffull;
+  x = (x | x << 16) & 0x1f0000ff0000ffull;
+  x = (x | x << 8) & 0x100f00f00f00f00full;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+std::uint64_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  return spread_bits(x) | (spread_bits(y) << 1) | (spread_bits(z) << 2);
+}
+
+struct Pair {
+  std::uint64_t cell;
+  std::uint32_t tri;
+  bool operator<(const Pair& o) const { return cell < o.cell || (cell == o.cell && tri < o.tri); }
+};
+
+struct Geometry {
+  vec3 origin;
+  float side;  // cube side
+  int depth;
+};
+
+// Recursive SAT descent of one triangle from cell (x, y, z) at `level`.
+void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, std::uint32_t x, std::uint32_t y,
+                       std::uint32_t z, int level, big_vector<Pair>& out) {
+  const float cell = g.side / static_cast<float>(1u << level);
+  const vec3 center = g.origin + (vec3(x, y, z) + 0.5f) * cell;
+  // A hair larger than the cell, so geometry exactly on a cell face is in both neighbours.
+  const vec3 half(cell * (0.5f + 1e-5f));
+  if (!triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) return;
+  if (level == g.depth) {
+    out.push_back({morton(x, y, z), tri});
+    return;
+  }
+  for (std::uint32_t o = 0; o < 8; ++o)
+    voxelize_triangle(g, t, tri, 2 * x + (o & 1u), 2 * y + ((o >> 1) & 1u), 2 * z + (o >> 2), level + 1, out);
+}
+
+struct CellVoxels {
+  std::uint64_t cell;
+  std::uint32_t count;
+  vec3 normal_sum[VoxelOctree::kMaxVoxelsPerCell];
+  vec3 point_sum[VoxelOctree::kMaxVoxelsPerCell];
+  std::uint32_t members[VoxelOctree::kMaxVoxelsPerCell];
+};
+
+}  // namespace
+
+VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& params) {
+  if (params.depth < 1 || params.depth > kMaxDepth)
+    throw std::invalid_argument("depth must lie in [1, " + std::to_string(kMaxDepth) + "]");
+  auto t0 = std::chrono::steady_clock::now();
+  const int threads = params.threads > 0 ? params.threads : default_threads();
+  depth_ = params.depth;
+  Aabb box;
+  for (const Triangle& t : scene.triangles) box.extend(t.v0), box.extend(t.v1), box.extend(t.v2);
+  if (box.empty()) box = Aabb{vec3(0.0f), vec3(1.0f)};
+  const vec3 center = 0.5f * (box.lo + box.hi);
+  cube_side_ = std::max(max_component(box.extent()), 1e-6f * std::max(1.0f, max_component(glm::abs(center))));
+  cube_side_ *= 1.0f + 1e-3f;  // keep geometry on the box faces strictly inside
+  origin_ = center - vec3(0.5f * cube_side_);
+  voxel_side_ = cube_side_ / static_cast<float>(1u << depth_);
+  inv_voxel_side_ = 1.0f / voxel_side_;
+  const Geometry g{origin_, cube_side_, depth_};
+
+  // 1. Regions: the cells at level R; every triangle is listed in each region its (slightly
+  // padded) bounds touch. Regions are voxelized independently, in cache-sized pieces.
+  const int region_level = std::min(depth_, 3);
+  const int rshift = depth_ - region_level;
+  const std::uint32_t rside = 1u << region_level;
+  const std::size_t regions = std::size_t{rside} * rside * rside;
+  const float pad = 1e-5f * voxel_side_;
+  const float lim = static_cast<float>((1u << depth_) - 1);
+  auto leaf_range = [&](const Triangle& t, std::uint32_t lo[3], std::uint32_t hi[3]) {
+    Aabb tb;
+    tb.extend(t.v0), tb.extend(t.v1), tb.extend(t.v2);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.lo[a] - pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
+      hi[a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.hi[a] + pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
+    }
+  };
+  // Regions are numbered in Morton order, so concatenating them keeps the cells sorted.
+  auto region_index = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    return static_cast<std::size_t>(morton(x, y, z));
+  };
+  std::vector<std::uint32_t> region_start(regions + 1, 0);
+  for (const Triangle& t : scene.triangles) {
+    std::uint32_t lo[3], hi[3];
+    leaf_range(t, lo, hi);
+    for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
+      for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
+        for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) ++region_start[region_index(x, y, z) + 1];
+  }
+  for (std::size_t r = 0; r < regions; ++r) region_start[r + 1] += region_start[r];
+  std::vector<std::uint32_t> region_tris(region_start[regions]);
+  {
+    std::vector<std::uint32_t> fill(region_start.begin(), region_start.end() - 1);
+    for (std::uint32_t i = 0; i < scene.triangles.size(); ++i) {
+      std::uint32_t lo[3], hi[3];
+      leaf_range(scene.triangles[i], lo, hi);
+      for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
+        for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
+          for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) region_tris[fill[region_index(x, y, z)]++] = i;
+    }
+  }
+
+  // 2. Per region: (cell, triangle) pairs by SAT descent, sorted; then the voxels of each cell,
+  // normals clustered within 45 degrees in triangle order.
+  struct RegionOut {
+    std::vector<std::uint64_t> cells;
+    std::vector<std::uint8_t> counts;
+    std::vector<vec3> normals, points;
+    std::size_t pairs = 0;
+  };
+  std::vector<RegionOut> out(regions);
+  const float cos45 = std::cos(glm::radians(45.0f));
+  std::vector<big_vector<Pair>> scratch(threads);
+  parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int tid) {
+    big_vector<Pair>& pairs = scratch[tid];
+    for (std::size_t r = rb; r < re; ++r) {
+      if (region_start[r] == region_start[r + 1]) continue;
+      std::uint32_t rc[3] = {0, 0, 0};
+      for (int bit = 0; bit < region_level; ++bit)
+        for (int a = 0; a < 3; ++a) rc[a] |= static_cast<std::uint32_t>((r >> (3 * bit + a)) & 1u) << bit;
+      pairs.clear();
+      for (std::uint32_t k = region_start[r]; k < region_start[r + 1]; ++k) {
+        const std::uint32_t tri = region_tris[k];
+        std::uint32_t lo[3], hi[3];
+        leaf_range(scene.triangles[tri], lo, hi);
+        for (int a = 0; a < 3; ++a) {  // clip to the region
+          lo[a] = std::max(lo[a], rc[a] << rshift);
+          hi[a] = std::min(hi[a], ((rc[a] + 1) << rshift) - 1);
+        }
+        int level = depth_;  // deepest cell (inside the region) holding the clipped range
+        while (level > region_level && ((lo[0] >> (depth_ - level)) != (hi[0] >> (depth_ - level)) ||
+                                        (lo[1] >> (depth_ - level)) != (hi[1] >> (depth_ - level)) ||
+                                        (lo[2] >> (depth_ - level)) != (hi[2] >> (depth_ - level))))
+          --level;
+        const int s = depth_ - level;
+        voxelize_triangle(g, scene.triangles[tri], tri, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
+      }
+      std::sort(pairs.begin(), pairs.end());
+      RegionOut& o = out[r];
+      o.pairs = pairs.size();
+      const std::size_t max_voxels = pairs.size() * (params.two_sided ? 2 : 1);
+      o.cells.reserve(pairs.size());
+      o.counts.reserve(pairs.size());
+      o.normals.reserve(max_voxels);
+      o.points.reserve(max_voxels);
+      CellVoxels cv;
+      vec3 unit[kMaxVoxelsPerCell];
+      for (std::size_t i = 0; i < pairs.size();) {
+        cv.cell = pairs[i].cell;
+        cv.count = 0;
+        std::uint32_t xyz[3] = {0, 0, 0};
+        for (int bit = 0; bit < depth_; ++bit)
+          for (int a = 0; a < 3; ++a) xyz[a] |= static_cast<std::uint32_t>((cv.cell >> (3 * bit + a)) & 1u) << bit;
+        const vec3 centre = origin_ + (vec3(xyz[0], xyz[1], xyz[2]) + 0.5f) * voxel_side_;
+        for (; i < pairs.size() && pairs[i].cell == cv.cell; ++i) {
+          const std::uint32_t tri = pairs[i].tri;
+          for (int side = 0; side < (params.two_sided ? 2 : 1); ++side) {
+            const vec3 n = side == 0 ? scene.normals[tri] : -scene.normals[tri];
+            int best = -1;
+            float best_dot = -2.0f;
+            for (std::uint32_t v = 0; v < cv.count; ++v) {
+              const float d = glm::dot(unit[v], n);
+              if (d > best_dot) best_dot = d, best = static_cast<int>(v);
+            }
+            if (best < 0 || (best_dot <= cos45 && cv.count < kMaxVoxelsPerCell)) {
+              best = static_cast<int>(cv.count++);
+              cv.normal_sum[best] = vec3(0.0f);
+              cv.point_sum[best] = vec3(0.0f);
+              cv.members[best] = 0;
+            }
+            cv.normal_sum[best] += n;
+            cv.point_sum[best] += centre - glm::dot(centre - scene.triangles[tri].v0, n) * n;
+            ++cv.members[best];
+            const float len = glm::length(cv.normal_sum[best]);
+            unit[best] = len > 1e-6f ? cv.normal_sum[best] / len : n;
+          }
+        }
+        o.cells.push_back(cv.cell);
+        o.counts.push_back(static_cast<std::uint8_t>(cv.count));
+        for (std::uint32_t v = 0; v < cv.count; ++v) {
+          const float len = glm::length(cv.normal_sum[v]);
+          // A sum that cancelled (opposite faces merged by the per-cell cap) points along +z.
+          o.normals.push_back(len > 1e-6f ? cv.normal_sum[v] / len : vec3(0, 0, 1));
+          o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
+        }
+      }
+    }
+  });
+  scratch.clear();
+
+  // 3. Concatenate in region order, which is Morton order.
+  std::size_t cells = 0, voxels = 0, total = 0;
+  for (const RegionOut& o : out) cells += o.cells.size(), voxels += o.normals.size(), total += o.pairs;
+  if (voxels >= (1u << 29) - 1) throw std::length_error("octree: too many voxels for 29-bit indices; lower the depth");
+  std::vector<std::uint64_t> cell_code(cells);
+  std::vector<std::uint8_t> counts(cells);
+  std::vector<std::uint32_t> first(cells);
+  normals_.resize(voxels);
+  surface_points_.resize(voxels);
+  std::vector<std::size_t> cell_off(regions + 1, 0), voxel_off(regions + 1, 0);
+  for (std::size_t r = 0; r < regions; ++r) {
+    cell_off[r + 1] = cell_off[r] + out[r].cells.size();
+    voxel_off[r + 1] = voxel_off[r] + out[r].normals.size();
+  }
+  parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int) {
+    for (std::size_t r = rb; r < re; ++r) {
+      RegionOut& o = out[r];
+      std::copy(o.cells.begin(), o.cells.end(), cell_code.begin() + cell_off[r]);
+      std::copy(o.counts.begin(), o.counts.end(), counts.begin() + cell_off[r]);
+      std::copy(o.normals.begin(), o.normals.end(), normals_.begin() + voxel_off[r]);
+      std::copy(o.points.begin(), o.points.end(), surface_points_.begin() + voxel_off[r]);
+      std::uint32_t v = static_cast<std::uint32_t>(voxel_off[r]);
+      for (std::size_t c = 0; c < o.cells.size(); ++c) first[cell_off[r] + c] = v, v += o.counts[c];
+      o = RegionOut{};
+    }
+  });
+
+  // 4. Blocks of 8 siblings in depth-first pre-order, in one pass over the sorted cells: a
+  // cell opens new nodes from the first level where its Morton code differs from the previous
+  // cell's. The root's children are block 0.
+  auto first_new_level = [&](std::size_t c) {
+    if (c == 0) return 1;
+    const std::uint64_t diff = cell_code[c] ^ cell_code[c - 1];
+    const int bit = 63 - __builtin_clzll(diff);
+    return depth_ - bit / 3;
+  };
+  std::size_t blocks = 1;
+  for (std::size_t c = 0; c < cells; ++c) blocks += static_cast<std::size_t>(depth_ - first_new_level(c));
+  nodes_.clear();
+  nodes_.reserve(8 * blocks);
+  nodes_.assign(8, 0);
+  std::uint32_t path_block[kMaxDepth + 2] = {0, 0};
+  auto octant = [&](std::uint64_t code, int level) { return static_cast<std::uint32_t>((code >> (3 * (depth_ - level))) & 7u); };
+  for (std::size_t c = 0; c < cells; ++c) {
+    const std::uint64_t code = cell_code[c];
+    for (int level = first_new_level(c); level < depth_; ++level) {
+      const std::uint32_t block = static_cast<std::uint32_t>(nodes_.size());
+      nodes_[path_block[level] + octant(code, level)] = block;
+      nodes_.resize(nodes_.size() + 8, 0);
+      path_block[level + 1] = block;
+    }
+    nodes_[path_block[depth_] + octant(code, depth_)] = ((first[c] + 1) << 3) | (counts[c] - 1u);
+  }
+
+  VoxelizeStats s;
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.triangles = scene.triangles.size();
+  s.pairs = total;
+  s.leaves = cells;
+  s.voxels = voxels;
+  s.nodes = nodes_.size();
+  return s;
+}
+
+}  // namespace octgi

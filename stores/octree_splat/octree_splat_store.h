@@ -1,0 +1,107 @@
+// octree_splat: the paper's store (Vostryakov 2006, sections 3.2-3.4). The scene is voxelized
+// (VoxelOctree); every photon adds its power to every voxel within its filter volume whose
+// normal faces the photon's incident direction, with the 2D biweight kernel of the paper's 3.3:
+//   irrad += P * 3/(pi h^2) * max(0, 1 - d^2/h^2)^2,   h = (filter_width + voxel_side) / 2,
+// d measured in the surface, from the photon to the voxel centre projected onto the voxel's
+// average plane ("surface", default; the paper's centre distance biases off-surface voxels low)
+// or to the cell centre ("center", the paper as written). A query is one descent plus the voxel
+// list walk: the first voxel with dot(normal, query normal) > 0.7, else black.
+// Two pipelines: build() splats a photon list; prepare/splat/finish splat photons batch by
+// batch as they are traced (the paper's, no photon list). Splatting is parallel over octree
+// regions (each voxel owned by one region, photons in a fixed order): deterministic for any
+// thread count. Accumulation in double, stored as float.
+// Cost: splat O(D + voxels in the filter), query O(D); memory 24 B per voxel + 4 B per node.
+#pragma once
+#include <array>
+#include <string>
+
+#include "stores/irradiance_store.h"
+#include "stores/octree/voxel_octree.h"
+
+namespace octgi {
+
+struct OctreeSplatParams {
+  int depth = 9;                      //!< octree leaf depth D
+  float filter_width = 0.0f;          //!< scene units; 0: two voxel sides (h = 1.5 voxel sides)
+  std::string distance = "surface";   //!< surface | center: where the kernel distance is measured
+  bool two_sided = false;             //!< voxels for both sides of every surface
+  float query_cos = 0.7f;             //!< the paper's normal test at query time
+  bool sort_photons = true;           //!< splat in Morton order (cache locality; same result)
+  int threads = 0;                    //!< 0: all cores
+
+  template <class V>
+  void visit(V& v) {
+    v("depth", depth, "octree leaf depth");
+    v("filter_width", filter_width, "filter width (scene units), 0: two voxel sides");
+    v("distance", distance, "surface | center");
+    v("two_sided", two_sided, "voxels for both sides of every surface");
+    v("query_cos", query_cos, "minimum dot(voxel normal, query normal)");
+    v("sort_photons", sort_photons, "splat in Morton order");
+    v("threads", threads, "threads, 0: all cores");
+  }
+};
+
+class OctreeSplatStore {
+ public:
+  using Params = OctreeSplatParams;
+  static constexpr std::string_view name = "octree_splat";
+
+  // Photon-list pipeline: voxelize, splat all photons, finish.
+  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+
+  // Streaming pipeline: prepare (voxelize), splat batches in photon order, finish.
+  VoxelizeStats prepare(const Scene& scene, const Params& params);
+  void splat(const std::vector<Photon>& batch);
+  BuildStats finish();
+
+  Rgb irradiance(const vec3& x, const vec3& n) const {
+    const std::uint32_t entry = octree_.leaf_entry(x);
+    if (entry == 0) return Rgb(0.0f);
+    const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
+    for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
+      if (glm::dot(v[i].normal, n) > query_cos_) return v[i].irradiance;
+    return Rgb(0.0f);
+  }
+  // Lock-step descents of 16 queries at a time with prefetching: 16 independent cache misses
+  // in flight per level instead of one.
+  void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
+  std::size_t memory_bytes() const {
+    return octree_.node_count() * 4 + voxels_.size() * sizeof(Voxel);
+  }
+  const VoxelOctree& octree() const { return octree_; }
+  float filter_radius() const { return h_; }
+  // Irradiance of voxel i (leaf order), its normal and its surface point; for tests.
+  Rgb voxel_irradiance(std::size_t i) const { return voxels_[i].irradiance; }
+  std::size_t voxel_count() const { return voxels_.size(); }
+  // Photons that reached no voxel (no surface of matching orientation in the filter): their
+  // power is lost. Many suggest single-sided geometry lit from behind; try two_sided.
+  std::size_t lost_photons() const { return lost_; }
+
+ private:
+  struct Voxel {
+    vec3 normal;
+    Rgb irradiance;
+  };
+  void splat_photons(const Photon* photons, std::size_t n);
+
+  Params params_;
+  VoxelOctree octree_;
+  VoxelizeStats vox_stats_;
+  // Splat-time voxel: everything a splat touches in one 48-byte record (one cache line fetch).
+  struct SplatVoxel {
+    vec3 normal;
+    vec3 point;   // kernel distance target: surface point or cell centre
+    dvec3 accum;  // irradiance sum in double
+  };
+  big_vector<Voxel> voxels_;        // query-time voxels, filled by finish()
+  big_vector<SplatVoxel> splat_voxels_;
+  float h_ = 1.0f, query_cos_ = 0.7f;
+  double splat_s_ = 0;
+  std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
+  int threads_ = 1;
+  int region_level_ = 1;
+};
+
+static_assert(IrradianceStore<OctreeSplatStore>);
+
+}  // namespace octgi

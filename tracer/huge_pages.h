@@ -1,0 +1,42 @@
+// HugePageAllocator: std::allocator for big buffers (voxel lists, splat accumulators, pair
+// lists) that asks the kernel for transparent huge pages (madvise(MADV_HUGEPAGE)). On this
+// kind of VM a first-touch 4 KiB page fault costs more than the work done on the page; 2 MiB
+// pages cut the faults 512-fold. Small requests fall back to operator new.
+#pragma once
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+namespace octgi {
+
+template <class T>
+struct HugePageAllocator {
+  using value_type = T;
+  static constexpr std::size_t kHuge = std::size_t{2} << 20;
+  HugePageAllocator() = default;
+  template <class U>
+  HugePageAllocator(const HugePageAllocator<U>&) {}
+
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kHuge) return static_cast<T*>(::operator new(bytes));
+    const std::size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+    void* p = std::aligned_alloc(kHuge, rounded);
+    if (!p) throw std::bad_alloc();
+    madvise(p, rounded, MADV_HUGEPAGE);
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (n * sizeof(T) < kHuge) ::operator delete(p);
+    else std::free(p);
+  }
+  template <class U>
+  bool operator==(const HugePageAllocator<U>&) const { return true; }
+};
+
+template <class T>
+using big_vector = std::vector<T, HugePageAllocator<T>>;
+
+}  // namespace octgi
