@@ -105,6 +105,7 @@ std::vector<Run> runs(int threads) {
   r.push_back({"kd_precomputed", "own", {{"k", num(50)}, {"engine", str("own")}, {"threads", num(threads)}}});
   for (long long depth : {9, 10})
     r.push_back({"octree_splat", "depth" + std::to_string(depth), {{"depth", num(depth)}, {"threads", num(threads)}}});
+  r.push_back({"kd_to_octree", "depth9", {{"depth", num(9)}, {"k", num(50)}, {"threads", num(threads)}}});
   return r;
 }
 

@@ -73,6 +73,7 @@ const Entry kStoreTypes[] = {
     {"kd_precomputed", &configure<KdPrecomputedStore>, &describe<KdPrecomputedStore>},
     {"reference", &configure<ReferenceStore>, &describe<ReferenceStore>},
     {"octree_splat", &configure<OctreeSplatStore>, &describe<OctreeSplatStore>},
+    {"kd_to_octree", &configure<KdToOctreeStore>, &describe<KdToOctreeStore>},
 };
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "stores/kd_knn/kd_knn_store.h"
 #include "stores/kd_precomputed/kd_precomputed_store.h"
+#include "stores/kd_to_octree/kd_to_octree_store.h"
 #include "stores/octree_splat/octree_splat_store.h"
 #include "stores/reference/reference_store.h"
 
@@ -33,7 +34,8 @@ struct Configured {
 
 using AnyStore = std::variant<std::unique_ptr<Configured<KdKnnStore>>, std::unique_ptr<Configured<KdPrecomputedStore>>,
                               std::unique_ptr<Configured<ReferenceStore>>,
-                              std::unique_ptr<Configured<OctreeSplatStore>>>;
+                              std::unique_ptr<Configured<OctreeSplatStore>>,
+                              std::unique_ptr<Configured<KdToOctreeStore>>>;
 
 const std::vector<std::string>& store_names();
 

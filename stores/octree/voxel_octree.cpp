@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
+#include <unistd.h>
 
 #include "stores/octree/tri_box.h"
 #include "tracer/parallel.h"
@@ -79,6 +80,23 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   voxel_side_ = cube_side_ / static_cast<float>(1u << depth_);
   inv_voxel_side_ = 1.0f / voxel_side_;
   const Geometry g{origin_, cube_side_, depth_};
+
+  // Refuse a depth whose voxels cannot fit, before allocating: a triangle of area A and
+  // perimeter L covers about 2A/s^2 + 2L/s + 1 leaf cells of side s (the 2 covers tilted
+  // planes); each cell costs about 160 bytes across build and store.
+  double estimate = 0;
+  for (const Triangle& t : scene.triangles) {
+    const double area = 0.5 * glm::length(glm::cross(dvec3(t.v1 - t.v0), dvec3(t.v2 - t.v0)));
+    const double perim = glm::length(dvec3(t.v1 - t.v0)) + glm::length(dvec3(t.v2 - t.v1)) + glm::length(dvec3(t.v0 - t.v2));
+    const double s = voxel_side_;
+    estimate += 2.0 * area / (s * s) + 2.0 * perim / s + 1.0;
+  }
+  const double budget = 0.6 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (estimate * 160.0 > budget)
+    throw std::length_error("octree depth " + std::to_string(depth_) + " needs about " +
+                            std::to_string(static_cast<long long>(estimate * 160.0 / (1 << 30))) + " GiB for ~" +
+                            std::to_string(static_cast<long long>(estimate)) + " voxels (budget " +
+                            std::to_string(static_cast<long long>(budget / (1 << 30))) + " GiB); lower the depth");
 
   // 1. Regions: the cells at level R; every triangle is listed in each region its (slightly
   // padded) bounds touch. Regions are voxelized independently, in cache-sized pieces.

@@ -1,0 +1,116 @@
+// kd_to_octree store; see kd_to_octree_store.h.
+#include "stores/kd_to_octree/kd_to_octree_store.h"
+
+#include <chrono>
+
+#include "tracer/parallel.h"
+
+namespace octgi {
+
+BuildStats KdToOctreeStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+  auto t0 = std::chrono::steady_clock::now();
+  const int threads = params.knn.threads > 0 ? params.knn.threads : default_threads();
+  VoxelizeStats vs = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads});
+  KdKnnStore knn;
+  BuildStats ks = knn.build(scene, photons, params.knn);
+  auto t1 = std::chrono::steady_clock::now();
+  const std::size_t n = octree_.voxel_count();
+  voxels_.resize(n);
+  parallel_for(n, threads, 4096, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const vec3 nrm = octree_.normals()[i];
+      const Rgb irr = knn.irradiance(octree_.surface_points()[i], nrm);
+      voxels_[i] = Voxel{nrm, irr, irr.r > 0 || irr.g > 0 || irr.b > 0 ? 1.0f : 0.0f};
+    }
+  });
+  auto t2 = std::chrono::steady_clock::now();
+  query_cos_ = params.query_cos;
+  fallback_ = params.mip_fallback;
+  // MIP levels, bottom-up by recursion over the blocks: a node's voxels are its children's
+  // voxels clustered within 45 degrees, irradiance weight-averaged, weights summed.
+  const auto& nodes = octree_.nodes();
+  mip_entry_.assign(nodes.size(), 0);
+  const float cos45 = std::cos(glm::radians(45.0f));
+  struct Cluster {
+    vec3 normal_sum;
+    dvec3 irr_sum;
+    double weight;
+  };
+  // Returns the clusters of the subtree whose children block starts at `block` (level of the
+  // block's entries = level).
+  auto reduce = [&](auto&& self, std::uint32_t slot, int level, std::vector<Cluster>& out) -> void {
+    const std::uint32_t v = nodes[slot];
+    out.clear();
+    if (v == 0) return;
+    auto add = [&](const vec3& nrm, const Rgb& irr, double w) {
+      for (Cluster& c : out)
+        if (glm::dot(glm::normalize(c.normal_sum), nrm) > cos45) {
+          c.normal_sum += nrm * static_cast<float>(std::max(w, 1e-9));
+          c.irr_sum += dvec3(irr) * w;
+          c.weight += w;
+          return;
+        }
+      if (out.size() < VoxelOctree::kMaxVoxelsPerCell) out.push_back({nrm * static_cast<float>(std::max(w, 1e-9)), dvec3(irr) * w, w});
+    };
+    if (level == octree_.depth()) {
+      for (std::uint32_t i = VoxelOctree::first_voxel(v), e = i + VoxelOctree::voxel_run(v); i < e; ++i)
+        add(voxels_[i].normal, voxels_[i].irradiance, voxels_[i].weight);
+      return;
+    }
+    std::vector<Cluster> child;
+    for (std::uint32_t o = 0; o < 8; ++o) {
+      self(self, v + o, level + 1, child);
+      for (const Cluster& c : child)
+        if (c.weight > 0) add(glm::normalize(c.normal_sum), Rgb(c.irr_sum / c.weight), c.weight);
+    }
+    if (out.empty()) return;
+    mip_entry_[slot] = ((static_cast<std::uint32_t>(voxels_.size()) + 1) << 3) | static_cast<std::uint32_t>(out.size() - 1);
+    for (const Cluster& c : out)
+      voxels_.push_back(Voxel{glm::normalize(c.normal_sum), Rgb(c.weight > 0 ? c.irr_sum / c.weight : dvec3(0.0)),
+                              static_cast<float>(c.weight)});
+  };
+  std::vector<Cluster> scratch;
+  for (std::uint32_t o = 0; o < 8; ++o) reduce(reduce, o, 1, scratch);
+  auto t3 = std::chrono::steady_clock::now();
+  auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  BuildStats s;
+  s.build_s = secs(t0, t3);
+  s.photons_stored = photons.size();
+  s.memory_bytes = memory_bytes();
+  s.detail = "voxelize_s=" + std::to_string(vs.seconds) + ";balance_s=" + std::to_string(ks.build_s) +
+             ";fill_s=" + std::to_string(secs(t1, t2)) + ";mip_s=" + std::to_string(secs(t2, t3)) +
+             ";voxels=" + std::to_string(n) + ";mip_voxels=" + std::to_string(voxels_.size() - n) +
+             ";knn_memory_bytes=" + std::to_string(ks.memory_bytes);
+  return s;
+}
+
+Rgb KdToOctreeStore::irradiance(const vec3& x, const vec3& n) const {
+  std::uint32_t c[3];
+  if (!octree_.cell_of(x, c)) return Rgb(0.0f);
+  const auto& nodes = octree_.nodes();
+  std::uint32_t path[VoxelOctree::kMaxDepth + 1];
+  int depth = 0;
+  std::uint32_t block = 0;
+  for (int shift = octree_.depth() - 1; shift >= 0; --shift) {
+    const std::uint32_t octant = ((c[0] >> shift) & 1u) | (((c[1] >> shift) & 1u) << 1) | (((c[2] >> shift) & 1u) << 2);
+    const std::uint32_t slot = block + octant;
+    const std::uint32_t v = nodes[slot];
+    if (v == 0) break;
+    path[depth++] = slot;
+    if (shift == 0) {
+      if (const Voxel* vox = match(v, n)) return vox->irradiance;
+      break;
+    }
+    block = v;
+  }
+  if (!fallback_) return Rgb(0.0f);
+  // Deepest ancestor (interior node on the path) with a matching filled voxel.
+  for (int i = depth - 1; i >= 0; --i) {
+    const std::uint32_t e = mip_entry_[path[i]];
+    if (e == 0) continue;
+    if (const Voxel* vox = match(e, n)) return vox->irradiance;
+  }
+  return Rgb(0.0f);
+}
+
+}  // namespace octgi

@@ -1,0 +1,67 @@
+// kd_to_octree (Christensen & Batali 2004, "An irradiance atlas for global illumination in
+// complex production scenes"): the photons go into a kd_knn photon map first; then every voxel of
+// the same voxelized octree as octree_splat gets the k-NN irradiance estimate at its surface
+// point (the cell centre projected onto the voxel's plane) with its normal, and weight 1 where
+// the estimate found photons. MIP levels: every interior node holds the weight-averaged voxels
+// of its subtree, clustered by the same 45-degree rule. A query descends like octree_splat; with
+// mip_fallback, a leaf voxel of weight 0 (no estimate) falls back to the deepest ancestor voxel
+// of matching normal that has weight, the "filtered across levels" lookup.
+// Build: kd_knn balance + one k-NN estimate per voxel + one pass per level. Query: O(D).
+#pragma once
+#include "stores/irradiance_store.h"
+#include "stores/kd_knn/kd_knn_store.h"
+#include "stores/octree/voxel_octree.h"
+
+namespace octgi {
+
+struct KdToOctreeParams {
+  KdKnnParams knn;            //!< the estimate that fills the voxels
+  int depth = 9;              //!< octree leaf depth
+  bool two_sided = false;     //!< voxels for both sides of every surface
+  float query_cos = 0.7f;     //!< normal test at query time
+  bool mip_fallback = true;   //!< empty leaf voxels read the nearest filled ancestor level
+
+  template <class V>
+  void visit(V& v) {
+    knn.visit(v);
+    v("depth", depth, "octree leaf depth");
+    v("two_sided", two_sided, "voxels for both sides of every surface");
+    v("query_cos", query_cos, "minimum dot(voxel normal, query normal)");
+    v("mip_fallback", mip_fallback, "empty voxels read the nearest filled ancestor");
+  }
+};
+
+class KdToOctreeStore {
+ public:
+  using Params = KdToOctreeParams;
+  static constexpr std::string_view name = "kd_to_octree";
+
+  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  Rgb irradiance(const vec3& x, const vec3& n) const;
+  std::size_t memory_bytes() const {
+    return octree_.node_count() * 4 + mip_entry_.size() * 4 + voxels_.size() * sizeof(Voxel);
+  }
+  const VoxelOctree& octree() const { return octree_; }
+
+ private:
+  struct Voxel {
+    vec3 normal;
+    Rgb irradiance;
+    float weight;
+  };
+  const Voxel* match(std::uint32_t entry, const vec3& n) const {
+    const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
+    for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
+      if (glm::dot(v[i].normal, n) > query_cos_ && v[i].weight > 0.0f) return v + i;
+    return nullptr;
+  }
+  VoxelOctree octree_;
+  big_vector<Voxel> voxels_;           // leaf voxels first (leaf order), then MIP voxels
+  big_vector<std::uint32_t> mip_entry_;  // per node slot: its subtree's averaged voxels (0: none)
+  float query_cos_ = 0.7f;
+  bool fallback_ = true;
+};
+
+static_assert(IrradianceStore<KdToOctreeStore>);
+
+}  // namespace octgi

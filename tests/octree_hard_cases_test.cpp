@@ -1,0 +1,270 @@
+// Hard cases of the octree stores: photons on cell boundaries, queries outside the cube, thin
+// walls, creases and corners, huge accumulations, extreme depths, and determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "stores/kd_knn/kd_knn_store.h"
+#include "stores/kd_precomputed/kd_precomputed_store.h"
+#include "stores/kd_to_octree/kd_to_octree_store.h"
+#include "stores/octree_splat/octree_splat_store.h"
+#include "tests/store_checks.h"
+
+namespace octgi {
+namespace {
+
+Scene plane_scene(float size = 1.0f) {
+  Scene s;
+  s.materials.push_back(Material{"w", Rgb(0.5f), Rgb(0.0f)});
+  test::add_quad(s, vec3(0, 0, 0), vec3(0, 0, size), vec3(size, 0, size), vec3(size, 0, 0), 0);  // normal +y
+  s.finalize();
+  return s;
+}
+
+double brute_force(const std::vector<Photon>& photons, const vec3& c, double h) {
+  double sum = 0;
+  for (const Photon& p : photons) {
+    const double d2 = glm::dot(dvec3(p.position) - dvec3(c), dvec3(p.position) - dvec3(c)) / (h * h);
+    if (d2 < 1 && glm::dot(p.incident, vec3(0, 1, 0)) > 0) sum += p.power.r * 3.0 / (kPi * h * h) * (1 - d2) * (1 - d2);
+  }
+  return sum;
+}
+
+TEST(OctreeHardCases, PhotonsExactlyOnCellFacesEdgesAndCornersSplatLikeAnyOther) {
+  Scene scene = plane_scene();
+  OctreeSplatStore s;
+  OctreeSplatParams p;
+  p.depth = 5;
+  s.prepare(scene, p);
+  const vec3 o = s.octree().origin();
+  const float side = s.octree().voxel_side();
+  std::vector<Photon> photons;
+  for (int i = 4; i < 28; ++i)
+    for (int j = 4; j < 28; ++j) {
+      // Exactly on cell corners (both coordinates on grid lines), and on faces/edges.
+      const float x = o.x + i * side, z = o.z + j * side;
+      photons.push_back(Photon{vec3(x, 0.0f, z), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+      photons.push_back(Photon{vec3(x + 0.5f * side, 0.0f, z), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+    }
+  s.splat(photons);
+  s.finish();
+  EXPECT_EQ(s.lost_photons(), 0u);
+  const auto& pts = s.octree().surface_points();
+  std::size_t checked = 0;
+  for (std::size_t v = 0; v < s.voxel_count(); ++v) {
+    Rgb e = s.voxel_irradiance(v);
+    ASSERT_TRUE(all_finite(e));
+    double want = brute_force(photons, pts[v], s.filter_radius());
+    EXPECT_NEAR(e.r, want, 1e-5 * std::max(want, 1.0));
+    ++checked;
+  }
+  EXPECT_GT(checked, 100u);
+}
+
+TEST(OctreeHardCases, QueryOutsideTheRootCubeIsBlack) {
+  Scene scene = plane_scene();
+  std::vector<Photon> photons(1000, Photon{vec3(0.5f, 0, 0.5f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+  OctreeSplatStore a;
+  a.build(scene, photons, OctreeSplatParams{});
+  KdToOctreeStore b;
+  b.build(scene, photons, KdToOctreeParams{});
+  for (const vec3 q : {vec3(5, 0, 0.5f), vec3(-1e30f, 0, 0), vec3(0.5f, 1e-3f + 2.0f, 0.5f), vec3(NAN, 0, 0)}) {
+    EXPECT_EQ(a.irradiance(q, vec3(0, 1, 0)), Rgb(0.0f));
+    EXPECT_EQ(b.irradiance(q, vec3(0, 1, 0)), Rgb(0.0f));
+  }
+  EXPECT_GT(a.irradiance(vec3(0.5f, 0, 0.5f), vec3(0, 1, 0)).r, 0.0f);
+}
+
+// Two rooms split by a wall of two opposite faces 0.1 mm apart; a point light in the left room.
+struct TwoRooms {
+  Scene scene;
+  static TwoRooms make() {
+    TwoRooms t;
+    Scene& s = t.scene;
+    s.materials.push_back(Material{"w", Rgb(0.6f), Rgb(0.0f)});
+    test::add_inward_box(s, vec3(0, 0, 0), vec3(2, 1, 1), 0);
+    const float x = 1.0f, gap = 1e-4f;
+    // Left face (normal -x, faces the lit room) and right face (normal +x, the dark room).
+    test::add_quad(s, vec3(x - gap, 0, 0), vec3(x - gap, 0, 1), vec3(x - gap, 1, 1), vec3(x - gap, 1, 0), 0);
+    test::add_quad(s, vec3(x + gap, 0, 0), vec3(x + gap, 1, 0), vec3(x + gap, 1, 1), vec3(x + gap, 0, 1), 0);
+    s.point_lights.push_back(PointLight{vec3(0.5f, 0.5f, 0.5f), Rgb(1.0f)});
+    s.camera.eye = vec3(0.5f, 0.5f, 0.1f);
+    s.camera.look_at = vec3(0.5f, 0.5f, 1.0f);
+    s.finalize();
+    return t;
+  }
+};
+
+TEST(OctreeHardCases, ThinWallKeepsTheDarkRoomDark) {
+  TwoRooms rooms = TwoRooms::make();
+  KdWaldTracer tracer(rooms.scene);
+  PhotonParams pp;
+  pp.emitted = 300000;
+  pp.progress = false;
+  auto photons = trace_photon_list(rooms.scene, tracer, pp);
+  double dark_photons = 0;
+  for (const Photon& p : photons) dark_photons += p.position.x > 1.0f;
+  EXPECT_EQ(dark_photons, 0) << "the tracer itself leaked";
+  auto leak = [&](const auto& store) {
+    double lit = 0, dark = 0;
+    for (int i = 0; i < 400; ++i) {
+      Pcg32 rng(4, i);
+      const float y = 0.1f + 0.8f * rng.uniform(), z = 0.1f + 0.8f * rng.uniform();
+      lit += luminance(store.irradiance(vec3(1.0f - 1e-4f, y, z), vec3(-1, 0, 0)));
+      dark += luminance(store.irradiance(vec3(1.0f + 1e-4f, y, z), vec3(1, 0, 0)));
+    }
+    EXPECT_GT(lit, 0.0);
+    return lit > 0 ? dark / lit : 1.0;
+  };
+  OctreeSplatStore oct;
+  OctreeSplatParams op;
+  op.depth = 7;
+  oct.build(rooms.scene, photons, op);
+  KdToOctreeStore k2o;
+  KdToOctreeParams kp;
+  kp.depth = 7;
+  k2o.build(rooms.scene, photons, kp);
+  KdKnnStore knn;
+  knn.build(rooms.scene, photons, KdKnnParams{});
+  KdPrecomputedStore pre;
+  pre.build(rooms.scene, photons, KdPrecomputedParams{});
+  const double l_oct = leak(oct), l_k2o = leak(k2o), l_knn = leak(knn), l_pre = leak(pre);
+  std::printf("thin wall leak (dark / lit): octree_splat %.5f, kd_to_octree %.5f, kd_knn %.5f, kd_precomputed %.5f\n",
+              l_oct, l_k2o, l_knn, l_pre);
+  EXPECT_LT(l_oct, 0.01);
+}
+
+TEST(OctreeHardCases, CreaseAndCornerGetOneVoxelPerFace) {
+  Scene s;
+  s.materials.push_back(Material{"w", Rgb(0.5f), Rgb(0.0f)});
+  // Three faces of the unit cube's corner at the origin, normals +x, +y, +z (inward).
+  test::add_quad(s, vec3(0, 0, 0), vec3(0, 1, 0), vec3(0, 1, 1), vec3(0, 0, 1), 0);  // x = 0
+  test::add_quad(s, vec3(0, 0, 0), vec3(0, 0, 1), vec3(1, 0, 1), vec3(1, 0, 0), 0);  // y = 0
+  test::add_quad(s, vec3(0, 0, 0), vec3(1, 0, 0), vec3(1, 1, 0), vec3(0, 1, 0), 0);  // z = 0
+  s.finalize();
+  VoxelOctree o;
+  o.build(s, VoxelizeParams{6, false, 2});
+  auto run_at = [&](vec3 p) {
+    std::uint32_t e = o.leaf_entry(p);
+    return e ? VoxelOctree::voxel_run(e) : 0u;
+  };
+  const float v = o.voxel_side();
+  EXPECT_EQ(run_at(vec3(0.25f * v)), 3u);                   // corner cell
+  EXPECT_EQ(run_at(vec3(0.25f * v, 0.25f * v, 0.5f)), 2u);  // crease x = 0, y = 0
+  EXPECT_EQ(run_at(vec3(0.25f * v, 0.5f, 0.5f)), 1u);       // flat face
+  std::uint32_t e = o.leaf_entry(vec3(0.25f * v));
+  int axes = 0;
+  for (std::uint32_t i = VoxelOctree::first_voxel(e); i < VoxelOctree::first_voxel(e) + 3; ++i) {
+    const vec3 n = o.normals()[i];
+    axes += (n.x > 0.999f) + (n.y > 0.999f) * 2 + (n.z > 0.999f) * 4;
+  }
+  EXPECT_EQ(axes, 7);  // one voxel each for +x, +y and +z
+}
+
+TEST(OctreeHardCases, MillionsOfPhotonsInOneVoxelMatchDoublePrecision) {
+  Scene scene = plane_scene();
+  OctreeSplatStore s;
+  OctreeSplatParams p;
+  p.depth = 4;
+  s.prepare(scene, p);
+  const vec3 target(0.5f, 0.0f, 0.5f);
+  std::vector<Photon> batch;
+  double want = 0;
+  const double h = s.filter_radius();
+  for (int k = 0; k < 4; ++k) {
+    batch.clear();
+    for (int i = 0; i < 1000000; ++i) {
+      Pcg32 rng(k, i);
+      const vec3 pos = target + vec3(rng.uniform() - 0.5f, 0.0f, rng.uniform() - 0.5f) * 0.02f;
+      batch.push_back(Photon{pos, vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1e-6f * (1 + i % 7)), 0});
+    }
+    s.splat(batch);
+  }
+  s.finish();
+  std::uint32_t e = s.octree().leaf_entry(target);
+  ASSERT_NE(e, 0u);
+  const std::uint32_t v = VoxelOctree::first_voxel(e);
+  const vec3 c = s.octree().surface_points()[v];
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < 1000000; ++i) {
+      Pcg32 rng(k, i);
+      const vec3 pos = target + vec3(rng.uniform() - 0.5f, 0.0f, rng.uniform() - 0.5f) * 0.02f;
+      const double d2 = glm::dot(dvec3(pos) - dvec3(c), dvec3(pos) - dvec3(c)) / (h * h);
+      if (d2 < 1) want += static_cast<double>(1e-6f * (1 + i % 7)) * 3.0 / (kPi * h * h) * (1 - d2) * (1 - d2);
+    }
+  EXPECT_NEAR(s.voxel_irradiance(v).r, want, 1e-6 * want);  // float storage of a double sum
+}
+
+TEST(OctreeHardCases, DepthOneAndTheDeepestDepthWork) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PhotonParams pp;
+  pp.emitted = 20000;
+  pp.progress = false;
+  auto photons = trace_photon_list(scene, tracer, pp);
+  OctreeSplatStore shallow;
+  OctreeSplatParams p;
+  p.depth = 1;
+  shallow.build(scene, photons, p);
+  Rgb e = shallow.irradiance(vec3(278, 0, 279), vec3(0, 1, 0));
+  EXPECT_TRUE(all_finite(e));
+  EXPECT_GT(e.r, 0.0f);
+  // Depth 20 (the layout's limit) on two tiny triangles at opposite corners of a unit cube:
+  // few voxels even at 2^20 cells per axis. 21 is refused, and so is a depth whose voxels would
+  // not fit in memory (a plane filling the cube at depth 20: 10^12 voxels).
+  Scene tiny;
+  tiny.materials.push_back(Material{"w", Rgb(0.5f), Rgb(0.0f)});
+  tiny.add_triangle({vec3(0, 0, 0), vec3(0, 0, 4e-6f), vec3(4e-6f, 0, 0)}, 0);
+  tiny.add_triangle({vec3(1, 1, 1), vec3(1, 1, 1 - 4e-6f), vec3(1 - 4e-6f, 1, 1)}, 0);
+  tiny.finalize();
+  OctreeSplatStore deep;
+  p.depth = VoxelOctree::kMaxDepth;
+  std::vector<Photon> one(1, Photon{vec3(1e-6f, 0, 1e-6f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+  BuildStats b = deep.build(tiny, one, p);
+  EXPECT_GT(b.memory_bytes, 0u);
+  EXPECT_LT(deep.voxel_count(), 100u);
+  EXPECT_GT(deep.irradiance(vec3(1e-6f, 0, 1e-6f), vec3(0, 1, 0)).r, 0.0f);
+  p.depth = VoxelOctree::kMaxDepth + 1;
+  OctreeSplatStore too_deep;
+  EXPECT_THROW(too_deep.build(tiny, one, p), std::invalid_argument);
+  p.depth = VoxelOctree::kMaxDepth;
+  OctreeSplatStore too_big;
+  EXPECT_THROW(too_big.build(plane_scene(), one, p), std::length_error);
+}
+
+TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAgree) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PhotonParams pp;
+  pp.emitted = 40000;
+  pp.chunk = 4000;
+  pp.progress = false;
+  auto photons = trace_photon_list(scene, tracer, pp);
+  OctreeSplatParams p;
+  p.depth = 7;
+  p.threads = 1;
+  OctreeSplatStore a, b, streamed;
+  a.build(scene, photons, p);
+  p.threads = 2;
+  b.build(scene, photons, p);
+  ASSERT_EQ(a.voxel_count(), b.voxel_count());
+  for (std::size_t v = 0; v < a.voxel_count(); ++v) ASSERT_EQ(a.voxel_irradiance(v), b.voxel_irradiance(v)) << v;
+  // The paper's pipeline: splat chunk by chunk while tracing, no photon list.
+  streamed.prepare(scene, p);
+  std::vector<Photon> seen;
+  trace_photons(scene, tracer, pp, [&](std::vector<Photon>& chunk) {
+    streamed.splat(chunk);
+    seen.insert(seen.end(), chunk.begin(), chunk.end());
+  });
+  ASSERT_EQ(seen.size(), photons.size());
+  streamed.finish();
+  for (std::size_t v = 0; v < a.voxel_count(); ++v) {
+    const Rgb x = a.voxel_irradiance(v), y = streamed.voxel_irradiance(v);
+    // Same photons, but traced by another instantiation of the photon tracer, whose inlined
+    // direction arithmetic may round a last bit differently: equal to 1e-4.
+    ASSERT_NEAR(x.r, y.r, 1e-4f * std::max(x.r, 1e-6f));
+  }
+}
+
+}  // namespace
+}  // namespace octgi
