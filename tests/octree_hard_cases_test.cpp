@@ -257,12 +257,11 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
     seen.insert(seen.end(), chunk.begin(), chunk.end());
   });
   ASSERT_EQ(seen.size(), photons.size());
+  EXPECT_EQ(0, std::memcmp(seen.data(), photons.data(), seen.size() * sizeof(Photon)));
   streamed.finish();
   for (std::size_t v = 0; v < a.voxel_count(); ++v) {
     const Rgb x = a.voxel_irradiance(v), y = streamed.voxel_irradiance(v);
-    // Same photons, but traced by another instantiation of the photon tracer, whose inlined
-    // direction arithmetic may round a last bit differently: equal to 1e-4.
-    ASSERT_NEAR(x.r, y.r, 1e-4f * std::max(x.r, 1e-6f));
+    ASSERT_NEAR(x.r, y.r, 1e-6f * std::max(x.r, 1e-6f));  // only the summation order differs
   }
 }
 

@@ -39,10 +39,10 @@ struct PhotonStats {
   double seconds = 0;
 };
 
-// Traces one photon path; `store` receives each diffuse-hit record.
-template <Tracer T, class Store>
+// Traces one photon path, appending each diffuse-hit record to out.
+template <Tracer T>
 std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t index,
-                              const PhotonParams& p, double n_emitted, Store&& store, bool& capped) {
+                              const PhotonParams& p, double n_emitted, std::vector<Photon>& out, bool& capped) {
   Pcg32 rng(p.seed, index);
   const Rgb area_power = scene.area_light_power(), point_power = scene.point_light_power();
   const float lum_area = luminance(area_power), lum_point = luminance(point_power);
@@ -76,7 +76,7 @@ std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t i
     if (glm::dot(n, ray.dir) > 0.0f) n = -n;
     const vec3 pos = scene.point(hit.prim, hit.u, hit.v);
     if (bounce > 0 || p.store_direct) {
-      store(Photon{pos, n, -ray.dir, power, static_cast<std::uint32_t>(bounce)});
+      out.push_back(Photon{pos, n, -ray.dir, power, static_cast<std::uint32_t>(bounce)});
       ++stored;
     }
     const Rgb albedo = scene.material(hit.prim).albedo;
@@ -86,6 +86,21 @@ std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t i
     ray = Ray{offset_origin(pos, n), cosine_direction(n, rng.uniform(), rng.uniform()), 0.0f, kInf};
   }
   return stored;
+}
+
+// Photons [lo, hi) into out; returns the number of capped paths. Never inlined, so there is one
+// copy of the path arithmetic per tracer type and every consumer gets bit-identical photons
+// (inlined into different callers, the compiler may round a last bit differently).
+template <Tracer T>
+[[gnu::noinline]] std::size_t trace_photon_chunk(const Scene& scene, const T& tracer, std::size_t lo, std::size_t hi,
+                                                 const PhotonParams& p, std::vector<Photon>& out) {
+  std::size_t capped = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    bool cap = false;
+    trace_photon_path(scene, tracer, i, p, static_cast<double>(p.emitted), out, cap);
+    capped += cap;
+  }
+  return capped;
 }
 
 // Traces p.emitted photons; consume(std::vector<Photon>& chunk) is called once per chunk, in
@@ -110,12 +125,7 @@ PhotonStats trace_photons(const Scene& scene, const T& tracer, const PhotonParam
         buf.clear();
         capped[c] = 0;
         const std::size_t lo = (first + c) * p.chunk, hi = std::min(p.emitted, lo + p.chunk);
-        for (std::size_t i = lo; i < hi; ++i) {
-          bool cap = false;
-          trace_photon_path(scene, tracer, i, p, static_cast<double>(p.emitted),
-                            [&](const Photon& ph) { buf.push_back(ph); }, cap);
-          capped[c] += cap;
-        }
+        capped[c] = trace_photon_chunk(scene, tracer, lo, hi, p, buf);
         if (p.progress) progress.add(hi - lo);
       }
     });
