@@ -14,6 +14,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   if (params.distance != "surface" && params.distance != "center")
     throw std::invalid_argument("distance '" + params.distance + "' (valid: surface, center)");
   if (params.filter_width < 0.0f) throw std::invalid_argument("filter_width must be non-negative");
+  auto t0 = std::chrono::steady_clock::now();
   params_ = params;
   threads_ = params.threads > 0 ? params.threads : default_threads();
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
@@ -37,6 +38,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   region_level_ = std::min(octree_.depth(), 3);  // up to 512 regions to share among threads
   splat_s_ = 0;
   photons_ = splats_ = lost_ = 0;
+  prepare_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return vox_stats_;
 }
 
@@ -138,15 +140,17 @@ void OctreeSplatStore::splat_photons(const Photon* photons, std::size_t n) {
 }
 
 BuildStats OctreeSplatStore::finish() {
+  auto t0 = std::chrono::steady_clock::now();
   voxels_.resize(splat_voxels_.size());
   for (std::size_t i = 0; i < voxels_.size(); ++i) voxels_[i] = Voxel{splat_voxels_[i].normal, Rgb(splat_voxels_[i].accum)};
   const std::size_t accum_bytes = splat_voxels_.size() * sizeof(SplatVoxel);
   big_vector<SplatVoxel>().swap(splat_voxels_);
+  const double finish_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   BuildStats s;
-  s.build_s = vox_stats_.seconds + splat_s_;
+  s.build_s = prepare_s_ + splat_s_ + finish_s;  // voxelize and set up, splat, convert
   s.photons_stored = photons_;
   s.memory_bytes = memory_bytes();
-  s.detail = "voxelize_s=" + std::to_string(vox_stats_.seconds) + ";splat_s=" + std::to_string(splat_s_) +
+  s.detail = "voxelize_s=" + std::to_string(vox_stats_.seconds) + ";prepare_s=" + std::to_string(prepare_s_) + ";finish_s=" + std::to_string(finish_s) + ";splat_s=" + std::to_string(splat_s_) +
              ";voxels=" + std::to_string(vox_stats_.voxels) + ";nodes=" + std::to_string(vox_stats_.nodes) +
              ";leaves=" + std::to_string(vox_stats_.leaves) + ";splats=" + std::to_string(splats_) + ";lost_photons=" + std::to_string(lost_) +
              ";filter_radius=" + std::to_string(h_) + ";voxel_side=" + std::to_string(octree_.voxel_side()) +

@@ -96,7 +96,7 @@ class OctreeSplatStore {
   big_vector<Voxel> voxels_;        // query-time voxels, filled by finish()
   big_vector<SplatVoxel> splat_voxels_;
   float h_ = 1.0f, query_cos_ = 0.7f;
-  double splat_s_ = 0;
+  double splat_s_ = 0, prepare_s_ = 0;
   std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
   int threads_ = 1;
   int region_level_ = 1;

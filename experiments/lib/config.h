@@ -1,0 +1,46 @@
+// Experiment configs (TOML, format in experiments/configs/README.md): a scene, a seed, photon
+// counts, a render mode and size, a reference, and a list of runs (a store and its parameters).
+// Lists in [photons].emitted and in a run's params expand into the cartesian product; repeats
+// repeat. Every error is an InputError naming the config file, the line and the key.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "experiments/lib/store_table.h"
+#include "tracer/gather.h"
+
+namespace octgi {
+
+enum class RenderKind { direct_visualization, final_gather, reference, none };
+
+struct ExpandedRun {
+  std::size_t index = 0;        // position in the expanded sweep (the shard key)
+  std::string store;
+  std::string pipeline = "list";  // list | stream (octree_splat: splat while tracing)
+  ParamMap params;
+  std::string params_text;      // "k=50;fraction=0.25", for the CSV
+  std::size_t emitted = 0;
+  int repeat = 0;
+  long line = 0;                // [[run]] line in the config
+};
+
+struct ExperimentConfig {
+  std::string path, name, scene_path, tracer = "kd_wald";
+  std::uint64_t seed = 1;
+  int threads = 0;
+  RenderKind render = RenderKind::direct_visualization;
+  int width = 0, height = 0, spp = 1, gather_rays = 64, direct_samples = 1;
+  bool reference_enabled = true;
+  int reference_spp = 256, reference_downscale = 1;
+  int store_error_points = 0, store_error_samples = 256;  // [store_error]: 0 points = off
+  std::string output_dir;
+  std::vector<ExpandedRun> runs;
+};
+
+// Parses and expands; `overrides` are "dotted.key=toml_value" strings applied first.
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides);
+
+// --quick: fewer photons, smaller images, fewer samples (for tests and smoke runs).
+void make_quick(ExperimentConfig& c);
+
+}  // namespace octgi
