@@ -1,0 +1,149 @@
+#!/usr/bin/python3
+"""Write results/TABLES.md: every claim of the paper (../shared/PAPER.md, Results) in a row with
+the paper's figure, ours and the ratio, each computed from the CSVs under results/."""
+import csv
+import math
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RES = os.path.join(ROOT, "results")
+
+
+def rows(rel):
+    path = os.path.join(RES, rel)
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def detail(row, key):
+    for part in (row.get("detail") or "").split(";"):
+        if part.startswith(key + "="):
+            return float(part.split("=", 1)[1])
+    return None
+
+
+def f(x, digits=3):
+    return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
+
+
+def main():
+    out = []
+    stamp = set()
+
+    def add(claim, paper, ours, ratio, source):
+        out.append(f"| {claim} | {paper} | {ours} | {ratio} | {source} |")
+
+    def missing(claim, paper, source):
+        add(claim, paper, "not run", "-", f"{source} (scripts/reproduce --all)")
+
+    fig = rows("figure1/runs.csv")
+    if fig:
+        kd = next((r for r in fig if r["store"] == "kd_precomputed"), None)
+        oc = next((r for r in fig if r["store"] == "octree_splat"), None)
+        for r in fig:
+            stamp.add((r["commit"], r["machine"], r["threads"]))
+        if kd and oc:
+            pk = float(kd["trace_s"]) + float(kd["build_s"])
+            po = float(oc["trace_s"]) + float(oc["build_s"])
+            add("Figure 1 photon phase, kd-tree (trace, balance, precompute 1/4) vs octree (trace, splat)",
+                "182.7 s vs 59.5 s (3.07x)", f"{pk:.2f} s vs {po:.2f} s", f"{pk / po:.2f}x", "figure1/runs.csv")
+            rk, ro = float(kd["render_s"]), float(oc["render_s"])
+            add("Figure 1 direct visualization time", "5.2 s vs 1.54 s (3.4x)", f"{rk:.2f} s vs {ro:.2f} s",
+                f"{rk / ro:.2f}x", "figure1/runs.csv")
+            qk, qo = float(kd["ns_per_query"]), float(oc["ns_per_query"])
+            add("Query inside the visualization, kd 1-NN precomputed vs octree", "> 10x", f"{qk:.0f} ns vs {qo:.0f} ns",
+                f"{qk / qo:.1f}x", "figure1/runs.csv")
+            add("Figure 1 image error (relMSE vs path-traced reference)", "not given",
+                f"kd {f(float(kd['relmse'] or 'nan'))}, octree {f(float(oc['relmse'] or 'nan'))}", "-", "figure1/runs.csv")
+            add("Photons stored per emitted (paper: 3M from 500k)", "6.0", f"{int(kd['photons_stored']) / int(kd['photons_emitted']):.2f}",
+                "-", "figure1/runs.csv")
+    else:
+        missing("Figure 1 photon phase and visualization", "182.7 s vs 59.5 s; 5.2 s vs 1.54 s", "figure1/runs.csv")
+
+    bench = rows("bench/stores.csv")
+    if bench:
+        pre = next((r for r in bench if r["store"] == "kd_precomputed"), None)
+        for r in bench:
+            if r["store"] == "octree_splat" and pre:
+                for col, label in (("ns_per_query", "single"), ("ns_per_query_batched", "batched (both stores batched)")):
+                    a, b = float(pre[col]), float(r[col])
+                    add(f"Query at recorded gather hits, kd_precomputed vs octree_splat {r['engine']}, {label}, 1 thread",
+                        "> 10x", f"{a:.0f} ns vs {b:.0f} ns", f"{a / b:.1f}x", "bench/stores.csv")
+                pk = float(pre["trace_s"]) + float(pre["build_s"])
+                po = float(r["trace_s"]) + float(r["build_s"])
+                add(f"Photon phase on ~3M stored photons, 1 thread, octree {r['engine']}", "3.07x", f"{pk:.2f} s vs {po:.2f} s",
+                    f"{pk / po:.2f}x", "bench/stores.csv")
+    else:
+        missing("Query speed at recorded gather hits", "> 10x", "bench/stores.csv")
+
+    fg = rows("final_gather/runs.csv")
+    if fg:
+        by = {r["store"]: r for r in fg}
+        if "kd_precomputed" in by and "octree_splat" in by:
+            a, b = float(by["kd_precomputed"]["render_s"]), float(by["octree_splat"]["render_s"])
+            add("Final gather time at equal gather rays, kd_precomputed vs octree_splat", "about 3x",
+                f"{a:.2f} s vs {b:.2f} s (relMSE {f(float(by['kd_precomputed']['relmse']))} vs {f(float(by['octree_splat']['relmse']))})",
+                f"{a / b:.2f}x", "final_gather/runs.csv")
+    else:
+        missing("Final gather speedup", "about 3x", "final_gather/runs.csv")
+
+    ds = rows("depth_sweep/runs.csv")
+    if ds:
+        pts = sorted(((int(r["params"].split("depth=")[1].split(";")[0]), int(r["photons_stored"]) / detail(r, "splat_s"),
+                       detail(r, "voxelize_s"), float(r["ns_per_query"])) for r in ds if detail(r, "splat_s")))
+        for (d0, s0, _, _), (d1, s1, _, _) in zip(pts, pts[1:]):
+            add(f"Splat rate, depth {d0} -> {d1}", "halves (0.5x)", f"{s0 / 1e6:.2f} -> {s1 / 1e6:.2f} M photons/s",
+                f"{s1 / s0:.2f}x", "depth_sweep/runs.csv")
+        for d, _, v, q in pts:
+            add(f"Voxelize the scene at depth {d} ({ds[0]['scene']}, ~209k triangles)", "3.5 s (2006, depth not given)",
+                f"{v:.2f} s", "-", "depth_sweep/runs.csv")
+    else:
+        missing("Splat rate per extra depth level; voxelization time", "halves; 3.5 s", "depth_sweep/runs.csv")
+
+    sve = rows("speed_vs_error/runs.csv")
+    if sve:
+        best = {}
+        for r in sve:
+            if r["relmse"]:
+                best.setdefault(r["store"], []).append((float(r["trace_s"]) + float(r["build_s"]) + float(r["render_s"]), float(r["relmse"])))
+        target = max(min(e for _, e in v) for v in best.values())
+        need = {s: min((t for t, e in v if e <= target), default=None) for s, v in best.items()}
+        ours = ", ".join(f"{s} {f(t)} s" for s, t in sorted(need.items()))
+        ratio = "-"
+        if need.get("kd_precomputed") and need.get("octree_splat"):
+            ratio = f"{need['kd_precomputed'] / need['octree_splat']:.2f}x (kd_precomputed / octree_splat)"
+        add(f"Time to reach relMSE <= {target:.4f} (the worst store's best) in final gather", "kd-tree several times longer",
+            ours, ratio, "speed_vs_error/runs.csv")
+    else:
+        missing("Time to comparable quality", "kd-tree several times longer", "speed_vs_error/runs.csv")
+
+    mem = rows("memory_scaling/runs.csv")
+    if mem:
+        for store in sorted({r["store"] for r in mem}):
+            pts = sorted((int(r["photons_emitted"]), int(r["memory_bytes"])) for r in mem if r["store"] == store)
+            if len(pts) > 1:
+                add(f"Memory {store}, {pts[0][0]:,} -> {pts[-1][0]:,} photons emitted",
+                    "octree bounded by voxels; kd grows with photons",
+                    f"{pts[0][1] / 2**20:.1f} -> {pts[-1][1] / 2**20:.1f} MiB", f"{pts[-1][1] / pts[0][1]:.1f}x",
+                    "memory_scaling/runs.csv")
+    else:
+        missing("Memory growth with photons", "octree bounded, kd grows", "memory_scaling/runs.csv")
+
+    text = ["# The paper's claims, side by side", "",
+            "Every figure below is computed by `scripts/tables.py` from the CSVs it names; none is typed in.",
+            "Paper: Vostryakov 2006, Athlon XP 2500+. Ours: " +
+            "; ".join(f"commit {c}, {m}, {t} threads" for c, m, t in sorted(stamp)) + ".", "",
+            "| claim | paper | ours | ratio | source |", "|---|---|---|---|---|"] + out + [""]
+    path = os.path.join(RES, "TABLES.md")
+    with open(path + ".tmp", "w") as fh:
+        fh.write("\n".join(text))
+    os.replace(path + ".tmp", path)
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
