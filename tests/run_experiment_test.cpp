@@ -1,0 +1,111 @@
+// run_experiment end to end: bad configs give one line naming file, line and key with exit 2;
+// sharded runs merged by scripts/merge_results equal the single run in every column but times.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "tests/test_util.h"
+
+namespace octgi {
+namespace {
+
+struct Result {
+  int code;
+  std::string err;
+};
+
+Result run_tool(const std::string& args, const std::string& dir) {
+  std::string cmd = std::string(OCTGI_BINARY_DIR) + "/run_experiment " + args + " >" + dir + "/out.txt 2>" + dir + "/err.txt";
+  int rc = std::system(cmd.c_str());
+  std::ifstream in(dir + "/err.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WEXITSTATUS(rc), ss.str()};
+}
+
+std::string config_text(const std::string& runs, const std::string& scene = "") {
+  return "experiment = \"t\"\nscene = \"" + (scene.empty() ? test::scene_path("cornell") : scene) +
+         "\"\nseed = 3\n[photons]\nemitted = 2000\n[render]\nmode = \"direct_visualization\"\nwidth = 16\nheight = 16\n"
+         "[reference]\nspp = 4\n" + runs;
+}
+
+void expect_config_error(const std::string& runs, const std::string& want, const std::string& scene = "") {
+  std::string dir = test::temp_dir();
+  std::string cfg = test::write_file(dir, "c.toml", config_text(runs, scene));
+  Result r = run_tool(cfg + " --out " + dir + "/out", dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(want), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/runs.csv"));
+}
+
+TEST(RunExperiment, UnknownStoreNamesFileLineAndKey) {
+  expect_config_error("[[run]]\nstore = \"kd_magic\"\n", "c.toml:13: run.store: unknown store 'kd_magic'");
+}
+
+TEST(RunExperiment, UnknownParameterNamesFileLineAndKey) {
+  expect_config_error("[[run]]\nstore = \"kd_knn\"\nparams = { kk = 5 }\n", "c.toml:14: run.params.kk: unknown parameter 'kk'");
+}
+
+TEST(RunExperiment, WrongParameterTypeNamesFileLineAndKey) {
+  expect_config_error("[[run]]\nstore = \"octree_splat\"\nparams = { depth = \"deep\" }\n",
+                      "c.toml:14: run.params.depth: parameter 'depth' expects an integer");
+}
+
+TEST(RunExperiment, MissingSceneNamesFileLineAndKey) {
+  expect_config_error("[[run]]\nstore = \"kd_knn\"\n", "c.toml:2: scene: scene file '/no/such/scene.toml' not found",
+                      "/no/such/scene.toml");
+}
+
+TEST(RunExperiment, MissingConfigFileIsOneLine) {
+  std::string dir = test::temp_dir();
+  Result r = run_tool(dir + "/none.toml", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("none.toml: file: cannot open"), std::string::npos) << r.err;
+}
+
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) cells.push_back(cell), cell.clear();
+      else cell += c;
+    }
+    cells.push_back(cell);
+    out.push_back(cells);
+  }
+  return out;
+}
+
+TEST(RunExperiment, MergedShardsEqualTheSingleRunExceptTimes) {
+  std::string dir = test::temp_dir();
+  std::string cfg = test::write_file(
+      dir, "c.toml",
+      config_text("[[run]]\nstore = \"kd_knn\"\nparams = { k = [10, 20], engine = [\"own\", \"flann\"] }\n"
+                  "[[run]]\nstore = \"octree_splat\"\nparams = { depth = [5, 6] }\n"));
+  ASSERT_EQ(run_tool(cfg + " --out " + dir + "/all", dir).code, 0);
+  ASSERT_EQ(run_tool(cfg + " --shard 0/2 --out " + dir + "/s0", dir).code, 0);
+  ASSERT_EQ(run_tool(cfg + " --shard 1/2 --out " + dir + "/s1 --threads 1", dir).code, 0);
+  std::string merge = std::string(OCTGI_SOURCE_DIR) + "/scripts/merge_results " + dir + "/merged.csv " + dir +
+                      "/s1/runs.csv " + dir + "/s0/runs.csv > /dev/null";
+  ASSERT_EQ(std::system(merge.c_str()), 0);
+  auto a = read_csv(dir + "/all/runs.csv"), b = read_csv(dir + "/merged.csv");
+  ASSERT_EQ(a.size(), 7u);  // header + 6 runs
+  ASSERT_EQ(a.size(), b.size());
+  const std::vector<std::string> times = {"trace_s", "build_s", "render_s", "ns_per_query", "detail", "threads"};
+  for (std::size_t c = 0; c < a[0].size(); ++c) {
+    if (std::find(times.begin(), times.end(), a[0][c]) != times.end()) continue;
+    for (std::size_t r = 1; r < a.size(); ++r) EXPECT_EQ(a[r][c], b[r][c]) << "column " << a[0][c] << " row " << r;
+  }
+}
+
+}  // namespace
+}  // namespace octgi
