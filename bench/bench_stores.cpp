@@ -2,7 +2,8 @@
 // Photons are traced once on the scene (default cornell_bunnies, about 3M stored); the query
 // points are the hit points of a small final gather, recorded in gather order. Each store is
 // built, then queried over all points on one thread (best of 3 passes).
-//   bench_stores [--csv] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
+//   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
+// `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--csv` prints one row per store and engine; without it Google Benchmark runs the query loops.
 // trace_s + build_s is the store's whole photon phase (see the column notes in results/README.md).
 #include <benchmark/benchmark.h>
@@ -26,6 +27,7 @@ struct Options {
   std::string tracer = "kd_wald";
   int query_image = 96;  // final gather of query_image^2 pixels x 16 rays records the points
   bool csv = false;
+  bool voxelize = false;
 };
 
 struct Workload {
@@ -109,6 +111,24 @@ std::vector<Run> runs(int threads) {
   return r;
 }
 
+// --voxelize: voxelization time of the scene at depths 8..11 on opt.threads threads (best of 3).
+int run_voxelize(const Options& opt) {
+  Scene scene = load_scene(opt.scene);
+  std::printf("voxelize_s,triangles,depth,voxels,threads\n");
+  for (int depth = 8; depth <= 11; ++depth) {
+    double best = kInf;
+    VoxelizeStats st;
+    for (int rep = 0; rep < 3; ++rep) {
+      VoxelOctree octree;
+      st = octree.build(scene, VoxelizeParams{depth, false, opt.threads});
+      best = std::min(best, st.seconds);
+    }
+    std::printf("%.4f,%zu,%d,%zu,%d\n", best, st.triangles, depth, st.voxels, opt.threads);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int run_csv(const Options& opt) {
   Workload w = make_workload(opt);
   std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_batched,trace_s,build_s,"
@@ -141,6 +161,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--csv") opt.csv = true;
+    else if (a == "--voxelize") opt.voxelize = true;
     else if (a == "--scene" && i + 1 < argc) opt.scene = argv[++i];
     else if (a == "--emitted" && i + 1 < argc) opt.emitted = std::stoul(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) opt.threads = std::stoi(argv[++i]);
@@ -149,6 +170,7 @@ int main(int argc, char** argv) {
     else rest.push_back(argv[i]);
   }
   try {
+    if (opt.csv && opt.voxelize) return run_voxelize(opt);
     if (opt.csv) return run_csv(opt);
     static Workload w = make_workload(opt);
     for (const Run& run : runs(opt.threads)) {

@@ -79,6 +79,13 @@ def main():
     else:
         missing("Query speed at recorded gather hits", "> 10x", "bench/stores.csv")
 
+    vox = rows("bench/voxelize.csv")
+    if vox:
+        for r in vox:
+            add(f"Voxelize {int(r['triangles']):,} triangles at depth {r['depth']}, {r['threads']} threads", "3.5 s (2006)",
+                f"{float(r['voxelize_s']):.3f} s, {int(r['voxels']):,} voxels", f"{3.5 / float(r['voxelize_s']):.1f}x faster",
+                "bench/voxelize.csv")
+
     fg = rows("final_gather/runs.csv")
     if fg:
         by = {r["store"]: r for r in fg}
