@@ -4,6 +4,8 @@
 // built, then queried over all points on one thread (best of 3 passes).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
+// `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
+// points instead of recording (experiments/lib/query_points.h).
 // `--csv` prints one row per store and engine; without it Google Benchmark runs the query loops.
 // trace_s + build_s is the store's whole photon phase (see the column notes in results/README.md).
 #include <benchmark/benchmark.h>
@@ -12,6 +14,7 @@
 #include <cstdio>
 #include <string>
 
+#include "experiments/lib/query_points.h"
 #include "experiments/lib/store_table.h"
 #include "tracer/gather.h"
 #include "tracer/photons.h"
@@ -28,6 +31,7 @@ struct Options {
   int query_image = 96;  // final gather of query_image^2 pixels x 16 rays records the points
   bool csv = false;
   bool voxelize = false;
+  std::string save_queries, load_queries;  // recorded gather hits to / from a file
 };
 
 struct Workload {
@@ -54,8 +58,10 @@ Workload make_workload(const Options& opt) {
     gp.gather_rays = 16;
     gp.record_every = 1;
     gp.progress = false;
-    render_gather(w.scene, tr, none, gp, nullptr, &w.queries);
+    if (!opt.load_queries.empty()) w.queries = read_query_points(opt.load_queries);
+    else render_gather(w.scene, tr, none, gp, nullptr, &w.queries);
   });
+  if (!opt.save_queries.empty()) write_query_points(opt.save_queries, w.queries);
   return w;
 }
 
@@ -162,6 +168,8 @@ int main(int argc, char** argv) {
     std::string a = argv[i];
     if (a == "--csv") opt.csv = true;
     else if (a == "--voxelize") opt.voxelize = true;
+    else if (a == "--save-queries" && i + 1 < argc) opt.save_queries = argv[++i];
+    else if (a == "--load-queries" && i + 1 < argc) opt.load_queries = argv[++i];
     else if (a == "--scene" && i + 1 < argc) opt.scene = argv[++i];
     else if (a == "--emitted" && i + 1 < argc) opt.emitted = std::stoul(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) opt.threads = std::stoi(argv[++i]);

@@ -13,6 +13,7 @@
 
 #include "experiments/lib/config.h"
 #include "experiments/lib/csv.h"
+#include "experiments/lib/provenance.h"
 #include "experiments/lib/store_error.h"
 #include "tracer/error.h"
 #include "tracer/metrics.h"
@@ -113,7 +114,7 @@ int run(const Args& args) {
 
   CsvTable csv(kColumns);
   const std::string csv_path = out + "/runs.csv";
-  const std::string commit = OCTGI_COMMIT, machine = machine_name();
+  const std::string commit = source_commit(), machine = machine_name();
   std::printf("%-4s %-15s %-22s %9s %9s %8s %8s %8s %9s %10s %8s\n", "run", "store", "params", "emitted", "stored",
               "trace_s", "build_s", "render_s", "ns/query", "memory_MB", "relMSE");
   std::size_t cached_emitted = 0;

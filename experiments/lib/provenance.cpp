@@ -1,0 +1,29 @@
+// Run-time git commit; see provenance.h.
+#include "experiments/lib/provenance.h"
+
+#include <cstdio>
+
+namespace octgi {
+namespace {
+std::string run(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    if (pclose(p) != 0) return "";
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+}  // namespace
+
+std::string source_commit() {
+  const std::string git = std::string("git -C '") + OCTGI_SOURCE_DIR + "' ";
+  std::string id = run(git + "rev-parse --short=12 HEAD 2>/dev/null");
+  if (id.empty()) return OCTGI_COMMIT;
+  // Only tracked source changes make a tree dirty; results/ is output.
+  if (!run(git + "status --porcelain --untracked-files=no -- . ':!results' 2>/dev/null").empty()) id += "-dirty";
+  return id;
+}
+
+}  // namespace octgi
