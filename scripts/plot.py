@@ -47,7 +47,7 @@ def speed_vs_error():
         pts = sorted((float(r["relmse"]), float(r["trace_s"]) + float(r["build_s"]) + float(r["render_s"]), r["params"],
                       r["photons_emitted"]) for r in data if r["store"] == store and r["relmse"])
         points += [(e, t, store) for e, t, _, _ in pts]
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=f"{store} ({len(pts)} runs)", alpha=0.8)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", label=f"{store} ({len(pts)} runs)", alpha=0.8)
     front, best = [], float("inf")
     for e, t, s in sorted(points):
         if t < best:
