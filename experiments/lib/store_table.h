@@ -1,7 +1,8 @@
 // The name-to-store table: config names ("kd_knn", "kd_precomputed", ...) to store types, with
 // their parameters set by name through each Params::visit. AnyStore (a variant) carries the
 // choice to templated code once, via with_store, outside the hot loops. Adding a store: one
-// folder under stores/ plus one line in kStoreTypes below (and its include).
+// folder under stores/ plus one line in kStoreTypes (store_table.cpp), its include, and its
+// alternative in AnyStore below.
 #pragma once
 #include <map>
 #include <memory>

@@ -22,9 +22,6 @@ std::uint64_t spread_bits(std::uint64_t x) {  // 21 bits -> every third bit
   return x;
 }
 
-std::uint64_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  return spread_bits(x) | (spread_bits(y) << 1) | (spread_bits(z) << 2);
-}
 
 struct Pair {
   std::uint64_t cell;
@@ -47,7 +44,7 @@ void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, 
   const vec3 half(cell * (0.5f + 1e-5f));
   if (!triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) return;
   if (level == g.depth) {
-    out.push_back({morton(x, y, z), tri});
+    out.push_back({VoxelOctree::morton(x, y, z), tri});
     return;
   }
   for (std::uint32_t o = 0; o < 8; ++o)
@@ -63,6 +60,10 @@ struct CellVoxels {
 };
 
 }  // namespace
+
+std::uint64_t VoxelOctree::morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  return spread_bits(x) | (spread_bits(y) << 1) | (spread_bits(z) << 2);
+}
 
 VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& params) {
   if (params.depth < 1 || params.depth > kMaxDepth)

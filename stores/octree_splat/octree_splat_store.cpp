@@ -54,9 +54,7 @@ void OctreeSplatStore::splat(const std::vector<Photon>& batch) {
     for (std::uint32_t i = 0; i < batch.size(); ++i) {
       std::uint32_t c[3] = {0, 0, 0};
       octree_.cell_of(batch[i].position, c);
-      std::uint64_t k = 0;
-      for (int bit = octree_.depth() - 1; bit >= 0; --bit)
-        k = (k << 3) | ((c[2] >> bit & 1u) << 2) | ((c[1] >> bit & 1u) << 1) | (c[0] >> bit & 1u);
+      const std::uint64_t k = VoxelOctree::morton(c[0], c[1], c[2]);
       if (packed) keys[i] = (k << 32) | i;
       else wide[i] = {k, i};
     }
