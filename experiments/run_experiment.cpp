@@ -18,6 +18,7 @@
 #include "tracer/error.h"
 #include "tracer/metrics.h"
 #include "tracer/path_tracer.h"
+#include "tracer/progress.h"
 
 using namespace octgi;
 namespace fs = std::filesystem;
@@ -117,6 +118,9 @@ int run(const Args& args) {
   const std::string commit = source_commit(), machine = machine_name();
   std::printf("%-4s %-15s %-22s %9s %9s %8s %8s %8s %9s %10s %8s\n", "run", "store", "params", "emitted", "stored",
               "trace_s", "build_s", "render_s", "ns/query", "memory_MB", "relMSE");
+  std::size_t shard_runs = 0;
+  for (const ExpandedRun& r : cfg.runs) shard_runs += r.index % args.shards == args.shard;
+  Progress sweep("sweep", shard_runs, "runs");  // rate and ETA over the runs (terminals only)
   std::size_t cached_emitted = 0;
   std::vector<Photon> photons;
   PhotonStats photon_stats;
@@ -230,7 +234,9 @@ int run(const Args& args) {
                 run.params_text.c_str(), run.emitted, build.photons_stored, trace_s, build.build_s, gstats.render_s,
                 gstats.ns_per_query(), build.memory_bytes / 1048576.0, row.count("relmse") ? row["relmse"].c_str() : "-");
     std::fflush(stdout);
+    sweep.add(1);
   }
+  sweep.finish();
   if (csv.text().find('\n') == csv.text().size() - 1) csv.write(csv_path);  // header only: still a valid CSV
   std::printf("wrote %s\n", csv_path.c_str());
   return 0;
