@@ -90,7 +90,10 @@ int run(const Args& args) {
                                                         cfg.render == RenderKind::final_gather || cfg.render == RenderKind::reference);
   const int rw = width / cfg.reference_downscale, rh = height / cfg.reference_downscale;
   if (want_reference) {
-    reference_path = root + "/results/reference/" + scene_name + "_" + std::to_string(rw) + "x" + std::to_string(rh) + "_" +
+    // Cache folder: OCTGI_REFERENCE_CACHE when set (tests use a temp folder), else results/reference.
+    const char* cache_env = std::getenv("OCTGI_REFERENCE_CACHE");
+    const std::string cache = cache_env && *cache_env ? std::string(cache_env) : root + "/results/reference";
+    reference_path = cache + "/" + scene_name + "_" + std::to_string(rw) + "x" + std::to_string(rh) + "_" +
                      std::to_string(cfg.reference_spp) + "spp_seed" + std::to_string(cfg.seed) + ".exr";
     if (fs::exists(reference_path)) {
       reference = read_exr(reference_path);
@@ -225,7 +228,7 @@ int run(const Args& args) {
     row["queries"] = std::to_string(gstats.queries);
     row["ns_per_query"] = fmt(gstats.ns_per_query());
     row["memory_bytes"] = std::to_string(build.memory_bytes);
-    row["reference"] = reference ? fs::relative(reference_path, root).string() : "";
+    row["reference"] = reference ? fs::proximate(reference_path, root).string() : "";
     row["image"] = image_rel;
     row["detail"] = build.detail;
     csv.add(row);

@@ -17,6 +17,7 @@ struct Result {
 };
 
 Result run_tool(const std::string& args, const std::string& dir) {
+  setenv("OCTGI_REFERENCE_CACHE", dir.c_str(), 1);  // keep test references out of results/
   std::string cmd = std::string(OCTGI_BINARY_DIR) + "/run_experiment " + args + " >" + dir + "/out.txt 2>" + dir + "/err.txt";
   int rc = std::system(cmd.c_str());
   std::ifstream in(dir + "/err.txt");
