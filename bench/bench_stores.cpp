@@ -185,14 +185,12 @@ int main(int argc, char** argv) {
       auto store = std::make_shared<AnyStore>(make_store(run.store, run.params));
       with_store(*store, [&](auto& s, auto& params) { s.build(w.scene, w.photons, params); });
       benchmark::RegisterBenchmark((run.store + "/" + run.engine).c_str(), [store](benchmark::State& st) {
-        double checksum = 0;
         for (auto _ : st)
           with_store(*store, [&](auto& s, auto&) {
             for (const QueryPoint& p : w.queries) benchmark::DoNotOptimize(s.irradiance(p.position, p.normal));
           });
         st.counters["ns/query"] = benchmark::Counter(static_cast<double>(w.queries.size()) * st.iterations(),
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-        (void)checksum;
       })->Unit(benchmark::kMillisecond);
     }
     int n = static_cast<int>(rest.size());

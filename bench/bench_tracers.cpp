@@ -99,14 +99,15 @@ int run_csv(const Options& opt) {
       for (const char* kind : {"primary", "gather"}) {
         const auto& rays = std::strcmp(kind, "primary") == 0 ? primary : gather;
         trace_all(tr, rays, 1);  // warm caches and pages once
-        for (int threads : {2, 1, 2, 1}) {
-          std::size_t hits = 0;
-          double best = kInf;
-          for (int rep = 0; rep < 3; ++rep) best = std::min(best, trace_all(tr, rays, threads, &hits));
+        // 1 and 2 threads alternate over 3 rounds (this VM's speed drifts), best time each.
+        double best[3] = {kInf, kInf, kInf};
+        std::size_t hits = 0;
+        for (int round = 0; round < 3; ++round)
+          for (int threads : {1, 2}) best[threads] = std::min(best[threads], trace_all(tr, rays, threads, &hits));
+        for (int threads : {1, 2})
           std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", name.c_str(), kind, threads,
-                      rays.size() / best * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris, rays.size(),
+                      rays.size() / best[threads] * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris, rays.size(),
                       hits, scene.triangles.size());
-        }
       }
     });
   }

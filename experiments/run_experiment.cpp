@@ -59,10 +59,14 @@ Image downscale(const Image& img, int f) {
   return out;
 }
 
+// The CSV's engine column: the octree depth for octree stores, the k-NN engine otherwise
+// (the Params defaults when the config leaves them out).
 std::string engine_of(const ExpandedRun& r) {
-  auto it = r.params.find(r.store == "octree_splat" || r.store == "kd_to_octree" ? "depth" : "engine");
-  if (it != r.params.end()) return (r.store == "octree_splat" || r.store == "kd_to_octree" ? "depth" : "") + it->second.text();
-  return r.store == "octree_splat" || r.store == "kd_to_octree" ? "depth9" : (r.store == "reference" ? "brute" : "own");
+  const bool octree = r.store == "octree_splat" || r.store == "kd_to_octree";
+  if (r.store == "reference") return "brute";
+  auto it = r.params.find(octree ? "depth" : "engine");
+  if (octree) return "depth" + (it != r.params.end() ? it->second.text() : std::to_string(OctreeSplatParams{}.depth));
+  return it != r.params.end() ? it->second.text() : KdKnnParams{}.engine;
 }
 
 int run(const Args& args) {
@@ -146,11 +150,10 @@ int run(const Args& args) {
           if constexpr (std::is_same_v<S, OctreeSplatStore>) {
             auto t0 = std::chrono::steady_clock::now();
             store.prepare(scene, params);
-            PhotonStats ps = trace_photons(scene, tr, pp, [&](std::vector<Photon>& chunk) { store.splat(chunk); });
+            trace_photons(scene, tr, pp, [&](std::vector<Photon>& chunk) { store.splat(chunk); });
             build = store.finish();
             const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             trace_s = total - build.build_s;  // build_s = voxelize + splat
-            (void)ps;
           }
         } else {
           if (cached_emitted != run.emitted) {
@@ -240,7 +243,7 @@ int run(const Args& args) {
     sweep.add(1);
   }
   sweep.finish();
-  if (csv.text().find('\n') == csv.text().size() - 1) csv.write(csv_path);  // header only: still a valid CSV
+  if (!csv.rows()) csv.write(csv_path);  // no run in this shard: still a valid, header-only CSV
   std::printf("wrote %s\n", csv_path.c_str());
   return 0;
 }

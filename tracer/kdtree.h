@@ -26,7 +26,6 @@ class KdTree {
     nodes_ = std::move(topo.nodes);
     bounds_ = topo.bounds;
     depth_ = topo.depth;
-    leaves_ = topo.leaves;
     records_.reserve(topo.refs.size());
     for (std::uint32_t prim : topo.refs) records_.push_back(Test::make(scene.triangles[prim], prim));
     build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -133,7 +132,6 @@ class KdTree {
   std::vector<Record> records_;
   Aabb bounds_;
   int depth_ = 0;
-  std::size_t leaves_ = 0;
   std::size_t triangle_count_ = 0;
   double build_seconds_ = 0;
 };

@@ -191,7 +191,6 @@ Scene load_scene(const std::string& path) {
   if (!(scene.camera.fov_deg > 0.0f && scene.camera.fov_deg < 180.0f))
     ctx.fail(*cam->get("fov"), "camera.fov", "must lie in (0, 180) degrees");
   if (const toml::node* r = cam->get("resolution")) {
-    vec3 dummy;
     const toml::array* a = r->as_array();
     if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer())
       ctx.fail(*r, "camera.resolution", "expected [width, height] integers");
@@ -199,7 +198,6 @@ Scene load_scene(const std::string& path) {
     scene.camera.height = static_cast<int>(a->get(1)->value<long>().value());
     if (scene.camera.width < 1 || scene.camera.height < 1 || scene.camera.width > 65536 || scene.camera.height > 65536)
       ctx.fail(*r, "camera.resolution", "must lie in [1, 65536]");
-    (void)dummy;
   }
   vec3 dir_cam = scene.camera.look_at - scene.camera.eye;
   if (!(glm::length(dir_cam) > 0.0f))

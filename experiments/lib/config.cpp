@@ -4,7 +4,6 @@
 #include <toml++/toml.h>
 
 #include <filesystem>
-#include <functional>
 
 #include "tracer/error.h"
 

@@ -16,6 +16,7 @@ class CsvTable {
   std::string text() const;
   void write(const std::string& path) const;
   const std::vector<std::string>& columns() const { return columns_; }
+  std::size_t rows() const { return rows_.size(); }
 
  private:
   std::vector<std::string> columns_;

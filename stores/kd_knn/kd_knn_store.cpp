@@ -81,7 +81,7 @@ BuildStats KdKnnStore::build(const Scene& scene, const std::vector<Photon>& phot
   params_ = params;
   bool ok;
   kernel_ = parse_kernel(params.filter, ok);
-  const float radius = params.max_radius > 0 ? params.max_radius : 0.05f * glm::length(scene.bounds.extent());
+  const float radius = knn_radius(scene, params);
   max_d2_ = radius * radius;
   engine_ = params.engine == "own" ? 0 : params.engine == "nanoflann" ? 1 : 2;
   const int threads = params.threads > 0 ? params.threads : default_threads();

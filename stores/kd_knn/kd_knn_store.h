@@ -80,4 +80,9 @@ static_assert(IrradianceStore<KdKnnStore>);
 // Validates the engine/filter names; throws std::invalid_argument with the valid choices.
 void validate(const KdKnnParams& p);
 
+// The search radius cap: max_radius, or 5% of the scene's diagonal when it is 0.
+inline float knn_radius(const Scene& scene, const KdKnnParams& p) {
+  return p.max_radius > 0 ? p.max_radius : 0.05f * glm::length(scene.bounds.extent());
+}
+
 }  // namespace octgi

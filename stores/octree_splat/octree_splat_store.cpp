@@ -185,18 +185,7 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
         }
       }
     }
-    for (std::size_t i = 0; i < m; ++i) {
-      Rgb e(0.0f);
-      if (live[i]) {
-        const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(block[i]);
-        for (std::uint32_t k = 0, c = VoxelOctree::voxel_run(block[i]); k < c; ++k)
-          if (glm::dot(v[k].normal, q[g + i].normal) > query_cos_) {
-            e = v[k].irradiance;
-            break;
-          }
-      }
-      out[g + i] = e;
-    }
+    for (std::size_t i = 0; i < m; ++i) out[g + i] = lookup(live[i] ? block[i] : 0u, q[g + i].normal);
   }
 }
 

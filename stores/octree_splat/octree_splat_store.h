@@ -54,14 +54,7 @@ class OctreeSplatStore {
   void splat(const std::vector<Photon>& batch);
   BuildStats finish();
 
-  Rgb irradiance(const vec3& x, const vec3& n) const {
-    const std::uint32_t entry = octree_.leaf_entry(x);
-    if (entry == 0) return Rgb(0.0f);
-    const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
-    for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
-      if (glm::dot(v[i].normal, n) > query_cos_) return v[i].irradiance;
-    return Rgb(0.0f);
-  }
+  Rgb irradiance(const vec3& x, const vec3& n) const { return lookup(octree_.leaf_entry(x), n); }
   // Lock-step descents of 16 queries at a time with prefetching: 16 independent cache misses
   // in flight per level instead of one.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
@@ -83,6 +76,14 @@ class OctreeSplatStore {
     Rgb irradiance;
   };
   void splat_photons(const Photon* photons, std::size_t n);
+  // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
+  Rgb lookup(std::uint32_t entry, const vec3& n) const {
+    if (entry == 0) return Rgb(0.0f);
+    const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
+    for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
+      if (glm::dot(v[i].normal, n) > query_cos_) return v[i].irradiance;
+    return Rgb(0.0f);
+  }
 
   Params params_;
   VoxelOctree octree_;

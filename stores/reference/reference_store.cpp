@@ -14,7 +14,7 @@ BuildStats ReferenceStore::build(const Scene& scene, const std::vector<Photon>& 
   params_ = params;
   bool ok;
   kernel_ = parse_kernel(params.filter, ok);
-  const float radius = params.max_radius > 0 ? params.max_radius : 0.05f * glm::length(scene.bounds.extent());
+  const float radius = knn_radius(scene, params);
   max_d2_ = radius * radius;
   photons_ = photons;
   BuildStats s;
