@@ -3,6 +3,7 @@
 // points are the hit points of a small final gather, recorded in gather order. Each store is
 // built, then queried over all points on one thread (best of 3 passes).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
+//                [--only STORE,STORE]
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
 // points instead of recording (experiments/lib/query_points.h).
@@ -32,6 +33,7 @@ struct Options {
   bool csv = false;
   bool voxelize = false;
   std::string save_queries, load_queries;  // recorded gather hits to / from a file
+  std::string only;                        // comma-separated store names; empty: all
 };
 
 struct Workload {
@@ -140,6 +142,7 @@ int run_csv(const Options& opt) {
   std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_batched,trace_s,build_s,"
               "memory_bytes,bytes_per_photon,threads,checksum,detail\n");
   for (const Run& run : runs(opt.threads)) {
+    if (!opt.only.empty() && ("," + opt.only + ",").find("," + run.store + ",") == std::string::npos) continue;
     AnyStore store = make_store(run.store, run.params);
     with_store(store, [&](auto& s, auto& params) {
       BuildStats b = s.build(w.scene, w.photons, params);
@@ -174,6 +177,7 @@ int main(int argc, char** argv) {
     else if (a == "--emitted" && i + 1 < argc) opt.emitted = std::stoul(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) opt.threads = std::stoi(argv[++i]);
     else if (a == "--tracer" && i + 1 < argc) opt.tracer = argv[++i];
+    else if (a == "--only" && i + 1 < argc) opt.only = argv[++i];
     else if (a == "--query-image" && i + 1 < argc) opt.query_image = std::stoi(argv[++i]);
     else rest.push_back(argv[i]);
   }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "stores/octree_splat/radix_sort.h"
 #include "tracer/parallel.h"
 
 namespace octgi {
@@ -44,43 +45,71 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
 
 void OctreeSplatStore::splat(const std::vector<Photon>& batch) {
   auto t0 = std::chrono::steady_clock::now();
+  // The splat reads only position, incident direction and power: copy those, 36 bytes a photon.
+  big_vector<SplatPhoton>& sorted = splat_scratch_;
+  sorted.resize(batch.size());
+  auto copy = [&](std::size_t to, const Photon& p) { sorted[to] = SplatPhoton{p.position, p.incident, p.power}; };
   if (params_.sort_photons) {
-    big_vector<std::uint32_t> order(batch.size());
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
-    big_vector<std::uint64_t> keys(batch.size());
     const int bits = 3 * octree_.depth();
-    const bool packed = bits + 32 <= 64;
-    big_vector<std::pair<std::uint64_t, std::uint32_t>> wide(packed ? 0 : batch.size());
-    for (std::uint32_t i = 0; i < batch.size(); ++i) {
-      std::uint32_t c[3] = {0, 0, 0};
-      octree_.cell_of(batch[i].position, c);
-      const std::uint64_t k = VoxelOctree::morton(c[0], c[1], c[2]);
-      if (packed) keys[i] = (k << 32) | i;
-      else wide[i] = {k, i};
-    }
-    if (packed) {
-      std::sort(keys.begin(), keys.end());
-      for (std::size_t i = 0; i < keys.size(); ++i) order[i] = static_cast<std::uint32_t>(keys[i] & 0xffffffffu);
+    if (bits + 32 <= 64) {
+      big_vector<std::uint64_t> keys(batch.size());
+      for (std::uint32_t i = 0; i < batch.size(); ++i) {
+        std::uint32_t c[3] = {0, 0, 0};
+        octree_.cell_of(batch[i].position, c);
+        keys[i] = (VoxelOctree::morton(c[0], c[1], c[2]) << 32) | i;
+      }
+      radix_sort_bits(keys, 32, 32 + bits);
+      // Gather in that order; the order is known ahead, so prefetch hides the random reads.
+      constexpr std::size_t kAhead = 16;
+      for (std::size_t i = 0; i < keys.size(); ++i) {
+        if (i + kAhead < keys.size()) __builtin_prefetch(&batch[keys[i + kAhead] & 0xffffffffu]);
+        copy(i, batch[keys[i] & 0xffffffffu]);
+      }
     } else {
+      std::vector<std::pair<std::uint64_t, std::uint32_t>> wide(batch.size());
+      for (std::uint32_t i = 0; i < batch.size(); ++i) {
+        std::uint32_t c[3] = {0, 0, 0};
+        octree_.cell_of(batch[i].position, c);
+        wide[i] = {VoxelOctree::morton(c[0], c[1], c[2]), i};
+      }
       std::sort(wide.begin(), wide.end());
-      for (std::size_t i = 0; i < wide.size(); ++i) order[i] = wide[i].second;
+      for (std::size_t i = 0; i < wide.size(); ++i) copy(i, batch[wide[i].second]);
     }
-    // Splat from a copy in that order: the region loops then read photons sequentially.
-    big_vector<Photon> sorted(batch.size());
-    for (std::size_t i = 0; i < order.size(); ++i) sorted[i] = batch[order[i]];
-    splat_photons(sorted.data(), sorted.size());
   } else {
-    splat_photons(batch.data(), batch.size());
+    for (std::size_t i = 0; i < batch.size(); ++i) copy(i, batch[i]);
   }
+  splat_photons(sorted.data(), sorted.size());
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void OctreeSplatStore::splat_photons(const Photon* photons, std::size_t n) {
+namespace {
+
+// Candidate voxels of one photon group, structure of arrays so the per-photon scan vectorizes.
+struct SplatCandidates {
+  std::vector<float> px, py, pz, nx, ny, nz;
+  std::vector<std::uint32_t> cx, cy, cz, voxel;
+  mutable std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
+  std::size_t size() const { return voxel.size(); }
+  void clear() {
+    for (auto* v : {&px, &py, &pz, &nx, &ny, &nz}) v->clear();
+    for (auto* v : {&cx, &cy, &cz, &voxel}) v->clear();
+  }
+  void push(const vec3& n, const vec3& p, std::uint32_t v, const std::uint32_t c[3]) {
+    px.push_back(p.x), py.push_back(p.y), pz.push_back(p.z);
+    nx.push_back(n.x), ny.push_back(n.y), nz.push_back(n.z);
+    cx.push_back(c[0]), cy.push_back(c[1]), cz.push_back(c[2]), voxel.push_back(v);
+  }
+};
+
+}  // namespace
+
+void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) {
   // Regions: the cells at region_level_; a photon goes to every region its filter box touches.
   const int rshift = octree_.depth() - region_level_;
   const std::uint32_t rside = 1u << region_level_;
   const std::size_t regions = static_cast<std::size_t>(rside) * rside * rside;
-  auto for_each_region = [&](const Photon& p, auto&& f) {
+  auto for_each_region = [&](const SplatPhoton& p, auto&& f) {
     std::uint32_t lo[3], hi[3];
     if (!octree_.range_of(p.position, h_, lo, hi)) return;
     for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
@@ -97,9 +126,62 @@ void OctreeSplatStore::splat_photons(const Photon* photons, std::size_t n) {
   }
   const double inv_h2 = 1.0 / (static_cast<double>(h_) * h_);
   const double norm = 3.0 / (kPi * static_cast<double>(h_) * h_);
+  // A loose float radius test first (vectorizable); the exact double test decides.
+  const float h2_loose = h_ * h_ * (1.0f + 1e-5f);
+  // Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
+  // the same cell 2^group_shift leaves wide. One octree enumeration then serves the whole
+  // group instead of one per photon; each photon scans the list with plain array loops.
+  const int group_shift = std::min(octree_.depth(), kSplatGroupShift);
+  // One photon against its group's candidates: the paper's filter volume (the photon's leaf
+  // range), its facing test and the biweight kernel, accumulated in double.
+  auto splat_one = [&](const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], const SplatCandidates& c,
+                       float* d2s, float h2, double inv_h2_, double norm_, std::size_t& splats) {
+    const std::size_t m = c.size();
+    const float* __restrict px = c.px.data();
+    const float* __restrict py = c.py.data();
+    const float* __restrict pz = c.pz.data();
+    const float* __restrict nx = c.nx.data();
+    const float* __restrict ny = c.ny.data();
+    const float* __restrict nz = c.nz.data();
+    const std::uint32_t* __restrict cx = c.cx.data();
+    const std::uint32_t* __restrict cy = c.cy.data();
+    const std::uint32_t* __restrict cz = c.cz.data();
+    float* __restrict out = d2s;
+    const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
+    const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
+    const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
+    for (std::size_t j = 0; j < m; ++j) {
+      const float dx = px[j] - ox, dy = py[j] - oy, dz = pz[j] - oz;
+      const float d2 = (dx * dx + dy * dy) + dz * dz;
+      const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
+      const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
+      out[j] = (facing > 0.0f) & inside & (d2 < h2) ? d2 : -1.0f;
+    }
+    // Compact the accepted candidates without a branch, then splat them: the accept test's
+    // outcome is data-dependent and would mispredict about once per candidate.
+    std::uint32_t* __restrict hit = c.accepted.data();
+    std::size_t k = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      hit[k] = static_cast<std::uint32_t>(j);
+      k += out[j] >= 0.0f;
+    }
+    const dvec3 power(p.power);
+    std::size_t accepted = 0;
+    for (std::size_t i = 0; i < k; ++i) {
+      const std::uint32_t j = hit[i];
+      const double t2 = static_cast<double>(out[j]) * inv_h2_;
+      const double w = t2 < 1.0 ? norm_ * (1.0 - t2) * (1.0 - t2) : 0.0;
+      splat_voxels_[c.voxel[j]].accum += power * w;
+      accepted += t2 < 1.0;
+    }
+    splats += accepted;
+    return accepted > 0;
+  };
   std::vector<std::size_t> splat_count(regions, 0);
   big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
   parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
+    SplatCandidates cand;
+    std::vector<float> d2s;
     for (std::size_t r = rb; r < re; ++r) {
       if (count[r] == count[r + 1]) continue;
       const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
@@ -107,27 +189,36 @@ void OctreeSplatStore::splat_photons(const Photon* photons, std::size_t n) {
       const std::uint32_t rlo[3] = {rx << rshift, ry << rshift, rz << rshift};
       const std::uint32_t rhi[3] = {rlo[0] + (1u << rshift) - 1, rlo[1] + (1u << rshift) - 1, rlo[2] + (1u << rshift) - 1};
       std::size_t region_splats = 0;
-      for (std::uint32_t m = count[r]; m < count[r + 1]; ++m) {
-        const Photon& p = photons[members[m]];
-        std::uint32_t lo[3], hi[3];
-        octree_.range_of(p.position, h_, lo, hi);
-        for (int a = 0; a < 3; ++a) lo[a] = std::max(lo[a], rlo[a]), hi[a] = std::min(hi[a], rhi[a]);
-        const dvec3 power(p.power);
-        bool any = false;
-        octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t n, const std::uint32_t*) {
-          for (std::uint32_t v = first; v < first + n; ++v) {
-            SplatVoxel& sv = splat_voxels_[v];
-            if (glm::dot(sv.normal, p.incident) <= 0.0f) continue;
-            const vec3 d = sv.point - p.position;
-            const double t2 = static_cast<double>(glm::dot(d, d)) * inv_h2;
-            if (t2 >= 1.0) continue;
-            const double w = norm * (1.0 - t2) * (1.0 - t2);
-            sv.accum += power * w;
-            ++region_splats;
-            any = true;
-          }
-        });
-        if (any) std::atomic_ref<std::uint8_t>(reached[members[m]]).store(1, std::memory_order_relaxed);
+      for (std::uint32_t g = count[r]; g < count[r + 1];) {
+        // The group: members whose photon lies in the same group cell as the first one's.
+        std::uint32_t gcell[3] = {0, 0, 0};
+        octree_.cell_of(photons[members[g]].position, gcell);
+        std::uint32_t ulo[3] = {~0u, ~0u, ~0u}, uhi[3] = {0, 0, 0};
+        std::uint32_t ge = g;
+        for (; ge < count[r + 1]; ++ge) {
+          const SplatPhoton& p = photons[members[ge]];
+          std::uint32_t c[3] = {0, 0, 0};
+          octree_.cell_of(p.position, c);
+          if (ge > g && ((c[0] ^ gcell[0]) | (c[1] ^ gcell[1]) | (c[2] ^ gcell[2])) >> group_shift) break;
+          std::uint32_t lo[3], hi[3];
+          if (!octree_.range_of(p.position, h_, lo, hi)) continue;  // never for a member
+          for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lo[a]), uhi[a] = std::max(uhi[a], hi[a]);
+        }
+        for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
+        cand.clear();
+        if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
+          octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
+            for (std::uint32_t v = first; v < first + nv; ++v) cand.push(splat_voxels_[v].normal, splat_voxels_[v].point, v, c);
+          });
+        d2s.resize(cand.size());
+        cand.accepted.resize(cand.size() + 1);
+        for (; g < ge; ++g) {
+          const SplatPhoton& p = photons[members[g]];
+          std::uint32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};  // empty unless in range
+          octree_.range_of(p.position, h_, lo, hi);
+          const bool any = splat_one(p, lo, hi, cand, d2s.data(), h2_loose, inv_h2, norm, region_splats);
+          if (any) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
+        }
       }
       splat_count[r] = region_splats;
     }
@@ -143,6 +234,7 @@ BuildStats OctreeSplatStore::finish() {
   for (std::size_t i = 0; i < voxels_.size(); ++i) voxels_[i] = Voxel{splat_voxels_[i].normal, Rgb(splat_voxels_[i].accum)};
   const std::size_t accum_bytes = splat_voxels_.size() * sizeof(SplatVoxel);
   big_vector<SplatVoxel>().swap(splat_voxels_);
+  big_vector<SplatPhoton>().swap(splat_scratch_);
   const double finish_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   BuildStats s;
   s.build_s = prepare_s_ + splat_s_ + finish_s;  // voxelize and set up, splat, convert

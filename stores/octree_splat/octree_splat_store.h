@@ -75,7 +75,13 @@ class OctreeSplatStore {
     vec3 normal;
     Rgb irradiance;
   };
-  void splat_photons(const Photon* photons, std::size_t n);
+  struct SplatPhoton {
+    vec3 position, incident;
+    Rgb power;
+  };
+  void splat_photons(const SplatPhoton* photons, std::size_t n);
+  // Photon groups share a candidate list: photons in one cell 2^kSplatGroupShift leaves wide.
+  static constexpr int kSplatGroupShift = 1;
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0) return Rgb(0.0f);
@@ -96,6 +102,7 @@ class OctreeSplatStore {
   };
   big_vector<Voxel> voxels_;        // query-time voxels, filled by finish()
   big_vector<SplatVoxel> splat_voxels_;
+  big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
   float h_ = 1.0f, query_cos_ = 0.7f;
   double splat_s_ = 0, prepare_s_ = 0;
   std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
