@@ -21,16 +21,16 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
   const std::size_t n = octree_.voxel_count();
   voxels_.clear();
-  splat_voxels_.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    splat_voxels_[i] = SplatVoxel{octree_.normals()[i], octree_.surface_points()[i], dvec3(0.0)};
+  accum_.assign(n, dvec3(0.0));
+  center_points_.clear();
   if (params.distance == "center") {
     // Recover each voxel's cell centre by walking the leaves.
+    center_points_.resize(n);
     const std::uint32_t lo[3] = {0, 0, 0}, hi[3] = {(1u << octree_.depth()) - 1, (1u << octree_.depth()) - 1,
                                                      (1u << octree_.depth()) - 1};
     octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t count, const std::uint32_t c[3]) {
       const vec3 centre = octree_.origin() + (vec3(c[0], c[1], c[2]) + 0.5f) * octree_.voxel_side();
-      for (std::uint32_t i = 0; i < count; ++i) splat_voxels_[first + i].point = centre;
+      for (std::uint32_t i = 0; i < count; ++i) center_points_[first + i] = centre;
     });
   }
   const float width = params.filter_width > 0 ? params.filter_width : 2.0f * octree_.voxel_side();
@@ -131,7 +131,8 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   // Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
   // the same cell 2^group_shift leaves wide. One octree enumeration then serves the whole
   // group instead of one per photon; each photon scans the list with plain array loops.
-  const int group_shift = std::min(octree_.depth(), kSplatGroupShift);
+  int group_shift = 0;
+  while (group_shift < octree_.depth() && static_cast<float>(1u << group_shift) * octree_.voxel_side() < 2.0f * h_) ++group_shift;
   // One photon against its group's candidates: the paper's filter volume (the photon's leaf
   // range), its facing test and the biweight kernel, accumulated in double.
   auto splat_one = [&](const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], const SplatCandidates& c,
@@ -171,7 +172,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
       const std::uint32_t j = hit[i];
       const double t2 = static_cast<double>(out[j]) * inv_h2_;
       const double w = t2 < 1.0 ? norm_ * (1.0 - t2) * (1.0 - t2) : 0.0;
-      splat_voxels_[c.voxel[j]].accum += power * w;
+      accum_[c.voxel[j]] += power * w;
       accepted += t2 < 1.0;
     }
     splats += accepted;
@@ -179,6 +180,8 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   };
   std::vector<std::size_t> splat_count(regions, 0);
   big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
+  const vec3* normals = octree_.normals().data();
+  const vec3* points = center_points_.empty() ? octree_.surface_points().data() : center_points_.data();
   parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
     SplatCandidates cand;
     std::vector<float> d2s;
@@ -208,7 +211,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
         cand.clear();
         if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
           octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
-            for (std::uint32_t v = first; v < first + nv; ++v) cand.push(splat_voxels_[v].normal, splat_voxels_[v].point, v, c);
+            for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
           });
         d2s.resize(cand.size());
         cand.accepted.resize(cand.size() + 1);
@@ -230,10 +233,11 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
 
 BuildStats OctreeSplatStore::finish() {
   auto t0 = std::chrono::steady_clock::now();
-  voxels_.resize(splat_voxels_.size());
-  for (std::size_t i = 0; i < voxels_.size(); ++i) voxels_[i] = Voxel{splat_voxels_[i].normal, Rgb(splat_voxels_[i].accum)};
-  const std::size_t accum_bytes = splat_voxels_.size() * sizeof(SplatVoxel);
-  big_vector<SplatVoxel>().swap(splat_voxels_);
+  voxels_.resize(accum_.size());
+  for (std::size_t i = 0; i < voxels_.size(); ++i) voxels_[i] = Voxel{octree_.normals()[i], Rgb(accum_[i])};
+  const std::size_t accum_bytes = accum_.size() * sizeof(dvec3) + center_points_.size() * sizeof(vec3);
+  big_vector<dvec3>().swap(accum_);
+  big_vector<vec3>().swap(center_points_);
   big_vector<SplatPhoton>().swap(splat_scratch_);
   const double finish_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   BuildStats s;
@@ -244,7 +248,7 @@ BuildStats OctreeSplatStore::finish() {
              ";voxels=" + std::to_string(vox_stats_.voxels) + ";nodes=" + std::to_string(vox_stats_.nodes) +
              ";leaves=" + std::to_string(vox_stats_.leaves) + ";splats=" + std::to_string(splats_) + ";lost_photons=" + std::to_string(lost_) +
              ";filter_radius=" + std::to_string(h_) + ";voxel_side=" + std::to_string(octree_.voxel_side()) +
-             ";splat_voxel_bytes=" + std::to_string(accum_bytes);
+             ";splat_accum_bytes=" + std::to_string(accum_bytes);
   return s;
 }
 

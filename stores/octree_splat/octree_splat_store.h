@@ -80,8 +80,8 @@ class OctreeSplatStore {
     Rgb power;
   };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
-  // Photon groups share a candidate list: photons in one cell 2^kSplatGroupShift leaves wide.
-  static constexpr int kSplatGroupShift = 1;
+  // Photon groups share a candidate list: photons in one cell 2^g leaves wide, the smallest
+  // power of two covering the filter diameter 2h.
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0) return Rgb(0.0f);
@@ -94,14 +94,11 @@ class OctreeSplatStore {
   Params params_;
   VoxelOctree octree_;
   VoxelizeStats vox_stats_;
-  // Splat-time voxel: everything a splat touches in one 48-byte record (one cache line fetch).
-  struct SplatVoxel {
-    vec3 normal;
-    vec3 point;   // kernel distance target: surface point or cell centre
-    dvec3 accum;  // irradiance sum in double
-  };
-  big_vector<Voxel> voxels_;        // query-time voxels, filled by finish()
-  big_vector<SplatVoxel> splat_voxels_;
+  big_vector<Voxel> voxels_;  // query-time voxels, filled by finish()
+  // Splat-time state: the irradiance sums in double, and the kernel distance targets when they
+  // are the cell centres (else the octree's surface points).
+  big_vector<dvec3> accum_;
+  big_vector<vec3> center_points_;
   big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
   float h_ = 1.0f, query_cos_ = 0.7f;
   double splat_s_ = 0, prepare_s_ = 0;
