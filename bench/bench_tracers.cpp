@@ -1,6 +1,7 @@
 // bench_tracers: build time, memory and rays/s of every tracer on one scene, same rays, same
 // process. `--csv` prints the machine-readable summary (one row per tracer, ray kind, thread
-// count, plus the triangle-test microbenchmark); without it, Google Benchmark runs the same
+// count; rows kd_wald_scalar and kd_mt_scalar for the kd-trees without packets; the
+// triangle-test microbenchmark); without it, Google Benchmark runs the same
 // workloads as registered benchmarks.
 //   bench_tracers [--csv] [--scene FILE] [--gather N] [--primary WxH]
 // Triangle-test microbenchmark: the (ray, triangle) pairs kd_wald's traversal actually tests on
@@ -46,12 +47,12 @@ struct TestPairs {
   std::vector<std::uint32_t> prim;
 };
 
-TestPairs tested_pairs(const KdWaldTracer& kd, const std::vector<Ray>& rays, std::size_t max_pairs) {
+TestPairs tested_pairs(const KdWaldScalarTracer& kd, const std::vector<Ray>& rays, std::size_t max_pairs) {
   TestPairs p;
   for (std::uint32_t i = 0; i < rays.size() && p.ray.size() < max_pairs; ++i)
     kd.for_each_tested(rays[i], [&](const WaldTriangle& r) {
       p.ray.push_back(i);
-      p.prim.push_back(r.prim);
+      p.prim.push_back(r.primitive());
     });
   return p;
 }
@@ -93,26 +94,30 @@ int run_csv(const Options& opt) {
   std::vector<Ray> gather = gather_rays(scene, opt.gather, 7);
   std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles\n");
   const double tris = static_cast<double>(scene.triangles.size());
+  auto measure = [&](const std::string& name, const auto& tr) {
+    for (const char* kind : {"primary", "gather"}) {
+      const auto& rays = std::strcmp(kind, "primary") == 0 ? primary : gather;
+      trace_all(tr, rays, 1);  // warm caches and pages once
+      // 1 and 2 threads alternate over 3 rounds (this VM's speed drifts), best time each.
+      double best[3] = {kInf, kInf, kInf};
+      std::size_t hits = 0;
+      for (int round = 0; round < 3; ++round)
+        for (int threads : {1, 2}) best[threads] = std::min(best[threads], trace_all(tr, rays, threads, &hits));
+      for (int threads : {1, 2})
+        std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", name.c_str(), kind, threads, rays.size() / best[threads] * 1e-6,
+                    tr.build_seconds(), tr.memory_bytes() / tris, rays.size(), hits, scene.triangles.size());
+      std::fflush(stdout);
+    }
+  };
   for (const std::string& name : tracer_names()) {
     AnyTracer tracer = make_tracer(name, scene);
-    with_tracer(tracer, [&](const auto& tr) {
-      for (const char* kind : {"primary", "gather"}) {
-        const auto& rays = std::strcmp(kind, "primary") == 0 ? primary : gather;
-        trace_all(tr, rays, 1);  // warm caches and pages once
-        // 1 and 2 threads alternate over 3 rounds (this VM's speed drifts), best time each.
-        double best[3] = {kInf, kInf, kInf};
-        std::size_t hits = 0;
-        for (int round = 0; round < 3; ++round)
-          for (int threads : {1, 2}) best[threads] = std::min(best[threads], trace_all(tr, rays, threads, &hits));
-        for (int threads : {1, 2})
-          std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", name.c_str(), kind, threads,
-                      rays.size() / best[threads] * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris, rays.size(),
-                      hits, scene.triangles.size());
-      }
-    });
+    with_tracer(tracer, [&](const auto& tr) { measure(name, tr); });
   }
+  // The same kd-trees with one scalar test per triangle instead of packets: what SIMD buys.
+  measure("kd_wald_scalar", KdWaldScalarTracer(scene));
+  measure("kd_mt_scalar", KdMtScalarTracer(scene));
   // Triangle-test microbenchmark on the pairs traversal really tests.
-  KdWaldTracer kd(scene);
+  KdWaldScalarTracer kd(scene);
   TestPairs pairs = tested_pairs(kd, gather, 32 * 16384);
   std::size_t hw = 0, hm = 0, nw = 0, nm = 0;
   double tw = kInf, tm = kInf;

@@ -113,5 +113,24 @@ TEST_F(TracerAgreement, OccludedAgreesWithIntersect) {
   EXPECT_EQ(mismatch, 0u);
 }
 
+// The packet leaves (16 or 8 triangles per test) against the scalar tests over a scalar tree,
+// hit by hit: same hit or miss, same distance to float rounding, barycentrics within 1e-4.
+TEST_F(TracerAgreement, PacketLeavesGiveTheScalarTestsHits) {
+  KdWaldScalarTracer wald_scalar(*scene_);
+  KdMtScalarTracer mt_scalar(*scene_);
+  auto rays = random_rays(*scene_, 200000, 23);
+  for (int which = 0; which < 2; ++which) {
+    Agreement g = which == 0 ? compare(*wald_, wald_scalar, rays) : compare(*mt_, mt_scalar, rays);
+    EXPECT_EQ(g.hitmiss_mismatch, 0u) << which;
+    EXPECT_EQ(g.t_mismatch, 0u) << which;
+  }
+  std::size_t bary_off = 0;
+  for (const Ray& r : rays) {
+    Hit a = wald_->intersect(r), b = wald_scalar.intersect(r);
+    if (a.found() && a.prim == b.prim) bary_off += std::abs(a.u - b.u) > 1e-4f || std::abs(a.v - b.v) > 1e-4f;
+  }
+  EXPECT_EQ(bary_off, 0u);
+}
+
 }  // namespace
 }  // namespace octgi

@@ -1,33 +1,60 @@
 // KdTree<Test>: the SAH kd-tree of kdtree_build.h with triangle records of one test flavour
-// (WaldTest: "kd_wald", MtTest: "kd_mt") stored in leaf order, so a leaf's triangles are one
-// contiguous run in memory and traversal never indirects through a triangle index.
+// stored in leaf order, so a leaf's triangles are one contiguous run in memory and traversal
+// never indirects through a triangle index. The registered tracers ("kd_wald", "kd_mt") test a
+// leaf's triangles in packets of kPacketLanes (triangle_packets.h), and the SAH prices a leaf
+// by its packet count; the scalar flavours (WaldTest, MtTest) stay for comparison.
 // Traversal: iterative front-to-back with an explicit stack (Havran 2000, "TA_B^rec" simplified
 // as in pbrt); early exit once the closest hit lies before the current node's entry distance.
 // Cost per ray: O(log N) nodes plus the triangles of the leaves pierced.
 #pragma once
+#include <algorithm>
 #include <chrono>
 #include <string_view>
 
 #include "tracer/kdtree_build.h"
-#include "tracer/triangle_mt.h"
-#include "tracer/triangle_wald.h"
+#include "tracer/triangle_packets.h"
 
 namespace octgi {
+
+// Triangles per record: 1 for the scalar tests, kLanes for packet tests.
+template <class Test>
+constexpr int lanes_of() {
+  if constexpr (requires { Test::kLanes; }) return Test::kLanes;
+  else return 1;
+}
 
 template <class Test>
 class KdTree {
  public:
   using Record = typename Test::Record;
   static constexpr std::string_view name = Test::name;
+  static constexpr int kLanes = lanes_of<Test>();
 
-  explicit KdTree(const Scene& scene, const KdBuildParams& params = {}) {
+  explicit KdTree(const Scene& scene, KdBuildParams params = {}) {
     auto t0 = std::chrono::steady_clock::now();
+    if (params.leaf_lanes == 0) params.leaf_lanes = kLanes;
     KdTopology topo = build_kdtree(scene.triangles, params);
     nodes_ = std::move(topo.nodes);
     bounds_ = topo.bounds;
     depth_ = topo.depth;
-    records_.reserve(topo.refs.size());
-    for (std::uint32_t prim : topo.refs) records_.push_back(Test::make(scene.triangles[prim], prim));
+    if constexpr (kLanes == 1) {
+      records_.reserve(topo.refs.size());
+      for (std::uint32_t prim : topo.refs) records_.push_back(Test::make(scene.triangles[prim], prim));
+    } else {
+      // A leaf's triangles become ceil(count / kLanes) packets; its first_ref then indexes
+      // packets. Leaves are packed in reference (depth-first build) order.
+      std::vector<std::uint32_t> leaves;
+      for (std::uint32_t i = 0; i < nodes_.size(); ++i)
+        if (nodes_[i].leaf()) leaves.push_back(i);
+      std::sort(leaves.begin(), leaves.end(), [&](auto a, auto b) { return nodes_[a].first_ref < nodes_[b].first_ref; });
+      for (std::uint32_t leaf : leaves) {
+        KdNode& node = nodes_[leaf];
+        const std::uint32_t first = node.first_ref, n = node.count();
+        node.first_ref = static_cast<std::uint32_t>(records_.size());
+        for (std::uint32_t i = 0; i < n; i += kLanes)
+          records_.push_back(Test::make(scene.triangles, topo.refs.data() + first + i, static_cast<int>(std::min<std::uint32_t>(kLanes, n - i))));
+      }
+    }
     build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     triangle_count_ = scene.triangles.size();
   }
@@ -114,7 +141,7 @@ class KdTree {
         continue;
       }
       const Record* rec = records_.data() + node.first_ref;
-      const std::uint32_t n = node.count();
+      const std::uint32_t n = (node.count() + kLanes - 1) / kLanes;
       for (std::uint32_t i = 0; i < n; ++i) {
         if constexpr (!std::is_same_v<F, NoVisitor>) (*visit)(rec[i]);
         if (Test::intersect(rec[i], o, d, ray.tmin, hit) && kAnyHit) return true;
@@ -136,7 +163,11 @@ class KdTree {
   double build_seconds_ = 0;
 };
 
-using KdWaldTracer = KdTree<WaldTest>;
-using KdMtTracer = KdTree<MtTest>;
+// The registered tracers test leaves in packets; the scalar trees remain for the triangle-test
+// microbenchmark and for comparison.
+using KdWaldTracer = KdTree<WaldPacketTest>;
+using KdMtTracer = KdTree<MtPacketTest>;
+using KdWaldScalarTracer = KdTree<WaldTest>;
+using KdMtScalarTracer = KdTree<MtTest>;
 
 }  // namespace octgi

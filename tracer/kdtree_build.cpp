@@ -68,6 +68,8 @@ void add_events(EventLists& ev, std::uint32_t tri, const Aabb& b) {
 class Builder {
  public:
   Builder(const std::vector<Triangle>& tris, const KdBuildParams& p) : tris_(tris), p_(p) {
+    p_.leaf_lanes = std::max(1, p_.leaf_lanes);
+    if (!(p_.intersect_cost > 0.0f)) p_.intersect_cost = p_.leaf_lanes == 1 ? 0.2f : 0.6f;
     side_.resize(tris.size());
   }
 
@@ -107,6 +109,11 @@ class Builder {
     bool planar_left = true;
   };
 
+  float tests(std::size_t n) const {
+    const std::size_t lanes = static_cast<std::size_t>(std::max(1, p_.leaf_lanes));
+    return static_cast<float>((n + lanes - 1) / lanes);
+  }
+
   Split find_split(const Aabb& box, const EventLists& ev, std::size_t n) const {
     Split best;
     const float inv_area = 1.0f / box.area();
@@ -129,7 +136,7 @@ class Builder {
           const float area_r = 2.0f * (cross_area + (box.hi[k] - pos) * perimeter);
           const float pl = area_l * inv_area, pr = area_r * inv_area;
           auto cost = [&](std::size_t cl, std::size_t cr) {
-            float c = p_.traversal_cost + p_.intersect_cost * (pl * cl + pr * cr);
+            float c = p_.traversal_cost + p_.intersect_cost * (pl * tests(cl) + pr * tests(cr));
             return (cl == 0 || cr == 0) ? c * p_.empty_bonus : c;
           };
           const float c_left = cost(nl + planars, nr), c_right = cost(nl, nr + planars);
@@ -156,7 +163,7 @@ class Builder {
   void recurse(const Aabb& box, EventLists ev, std::size_t n, int depth) {
     out_->depth = std::max(out_->depth, depth);
     Split s = n > 0 && depth < max_depth_ ? find_split(box, ev, n) : Split{};
-    if (s.axis < 0 || s.cost >= p_.intersect_cost * static_cast<float>(n)) {
+    if (s.axis < 0 || s.cost >= p_.intersect_cost * tests(n)) {
       make_leaf(ev);
       return;
     }

@@ -14,10 +14,13 @@ namespace octgi {
 
 struct KdBuildParams {
   float traversal_cost = 1.0f;   //!< SAH cost of one traversal step
-  float intersect_cost = 0.2f;   //!< SAH cost of one triangle test (Wald's test is cheap
-                                 //!< next to a cache miss; tuned by gather rays/s)
+  float intersect_cost = 0.0f;   //!< SAH cost of one triangle (packet) test; 0: 0.2 for a
+                                 //!< scalar test, 0.6 for a packet (tuned by gather rays/s,
+                                 //!< flat within 10% over 0.1-0.5 scalar, 0.5-0.8 packets)
   float empty_bonus = 0.8f;      //!< cost factor for splits that cut off empty space
   int max_depth = 0;             //!< 0: 6 + log2(N), at most 60
+  int leaf_lanes = 0;            //!< triangles tested together (packets; 0: the test's): a leaf of n costs
+                                 //!< ceil(n / leaf_lanes) tests
 };
 
 // Interior: bits 0-1 axis, bits 2-31 index of the children pair (below at c, above at c + 1).

@@ -16,6 +16,7 @@ using Rgb = glm::vec3;  // linear RGB; radiance, irradiance or power depending o
 
 inline constexpr float kPi = 3.14159265358979323846f;
 inline constexpr float kInf = std::numeric_limits<float>::infinity();
+inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 inline constexpr std::uint32_t kNoPrim = 0xffffffffu;
 // Barycentric slack of the kd-tree triangle tests: a ray through a shared edge or vertex sees
 // both neighbours instead of slipping between two rounding errors (no escapes through closed

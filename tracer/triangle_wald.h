@@ -15,8 +15,12 @@
 // the barycentrics to cancellation far from the origin or at short range (1e-3 relative error
 // at t = 0.01 in a 500-unit scene). Storing A in those three slots keeps the record at 48 bytes
 // and costs three subtractions.
+// The edge rounding-bound factors are precomputed into the record (the axis shares a word with
+// the primitive id), so the record stays 48 bytes.
 // Cost: about 16 multiply-adds and one combined branch; the division only on a hit.
 #pragma once
+#include <stdexcept>
+
 #include "tracer/math.h"
 #include "tracer/scene.h"
 
@@ -24,11 +28,14 @@ namespace octgi {
 
 struct alignas(16) WaldTriangle {
   float n_u, n_v, a_k;
-  std::uint32_t k;
+  std::uint32_t k_prim;  // projection axis k in bits 30-31, primitive id in bits 0-29
   float b_nu, b_nv, a_u;
-  std::uint32_t prim;
+  float slack_u;  // edge rounding-bound factors 4 eps (|b_nu| + |c_nu|), 4 eps (|b_nv| + |c_nv|)
   float c_nu, c_nv, a_v;
-  std::uint32_t pad;
+  float slack_v;
+  std::uint32_t axis() const { return k_prim >> 30; }
+  std::uint32_t primitive() const { return k_prim & kPrimMask; }
+  static constexpr std::uint32_t kPrimMask = (1u << 30) - 1;
 };
 static_assert(sizeof(WaldTriangle) == 48);
 
@@ -43,7 +50,8 @@ struct WaldTest {
     int k = an.x >= an.y && an.x >= an.z ? 0 : (an.y >= an.z ? 1 : 2);
     int u = (k + 1) % 3, v = (k + 2) % 3;
     Record r{};
-    r.k = static_cast<std::uint32_t>(k);
+    if (prim > WaldTriangle::kPrimMask) throw std::length_error("kd_wald: more than 2^30 triangles");
+    r.k_prim = static_cast<std::uint32_t>(k) << 30 | prim;
     r.n_u = static_cast<float>(n[u] / n[k]);
     r.n_v = static_cast<float>(n[v] / n[k]);
     r.a_k = static_cast<float>(a[k]);
@@ -55,15 +63,16 @@ struct WaldTest {
     r.b_nv = static_cast<float>(-e2[u] / det);
     r.c_nu = static_cast<float>(-e1[v] / det);
     r.c_nv = static_cast<float>(e1[u] / det);
-    r.prim = prim;
-    r.pad = 0;
+    const float eps4 = 4.0f * std::numeric_limits<float>::epsilon();
+    r.slack_u = eps4 * (std::abs(r.b_nu) + std::abs(r.c_nu));
+    r.slack_v = eps4 * (std::abs(r.b_nv) + std::abs(r.c_nv));
     return r;
   }
 
   // Updates hit if this triangle is hit in (tmin, hit.t). o and d as arrays for indexed access.
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
     static constexpr std::uint32_t next[5] = {0, 1, 2, 0, 1};
-    const std::uint32_t k = r.k, ku = next[k + 1], kv = next[k + 2];
+    const std::uint32_t k = r.axis(), ku = next[k + 1], kv = next[k + 2];
     const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;  // origin relative to vertex A
     const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
     const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;  // t = t_num / denom
@@ -77,10 +86,7 @@ struct WaldTest {
     // Rounding bound of beta and gamma: the hit point relative to A cancels |du|, |dv|-sized
     // terms, so a ray from far away (relative to the triangle) needs a wider edge tolerance, or
     // it slips between two neighbours through their shared edge. Scaled like beta and gamma.
-    const float slack = scale * kEdgeSlack +
-                        (4.0f * std::numeric_limits<float>::epsilon()) * scale *
-                            (std::abs(du) * (std::abs(r.b_nu) + std::abs(r.c_nu)) +
-                             std::abs(dv) * (std::abs(r.b_nv) + std::abs(r.c_nv)));
+    const float slack = scale * kEdgeSlack + scale * (std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
     // One combined branch: measured faster inside the traversal than the thesis' early exit on
     // the t range (whose outcome is data-dependent and mispredicts); a parallel ray (scale 0)
     // fails the t comparisons.
@@ -91,7 +97,7 @@ struct WaldTest {
     hit.t = t_scaled * inv;
     hit.u = beta * inv;
     hit.v = gamma * inv;
-    hit.prim = r.prim;
+    hit.prim = r.primitive();
     return true;
   }
 };
