@@ -59,7 +59,7 @@ TestPairs tested_pairs(const KdWaldScalarTracer& kd, const std::vector<Ray>& ray
 
 // Replays the recorded pairs (with each ray's running closest hit) in cache-resident blocks (16384 pairs, about 1.3 MB of records and
 // rays), each block a few times, so the figure is the test's own cost, not memory bandwidth.
-template <class Test>
+template <class Test, bool kEarlyExit>
 double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, const TestPairs& pairs, std::size_t& hits,
                           std::size_t& tests) {
   constexpr std::size_t kBlock = 16384, kRepeats = 4;  // too long for the branch predictor to learn
@@ -80,7 +80,8 @@ double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, cons
         const Ray& r = ray_of[i];
         if (i == b || pairs.ray[i] != pairs.ray[i - 1]) h = Hit{r.tmax};
         const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
-        hits += Test::intersect(recs[i], o, d, r.tmin, h);
+        if constexpr (kEarlyExit) hits += Test::intersect_early(recs[i], o, d, r.tmin, h);
+        else hits += Test::intersect(recs[i], o, d, r.tmin, h);
       }
       tests += e - b;
     }
@@ -119,14 +120,32 @@ int run_csv(const Options& opt) {
   // Triangle-test microbenchmark on the pairs traversal really tests.
   KdWaldScalarTracer kd(scene);
   TestPairs pairs = tested_pairs(kd, gather, 32 * 16384);
-  std::size_t hw = 0, hm = 0, nw = 0, nm = 0;
-  double tw = kInf, tm = kInf;
-  for (int i = 0; i < 3; ++i) {
-    tw = std::min(tw, time_triangle_test<WaldTest>(scene, gather, pairs, hw, nw));
-    tm = std::min(tm, time_triangle_test<MtTest>(scene, gather, pairs, hm, nm));
-  }
-  std::printf("wald_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", nw / tw * 1e-6, nw, hw, scene.triangles.size());
-  std::printf("mt_test,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", nm / tm * 1e-6, nm, hm, scene.triangles.size());
+  // Each test in both forms (one combined branch; the published early exits), best time of 3;
+  // the row of each test is its faster form, named in the kind column.
+  auto best_of = [&](auto timer, std::size_t& hits, std::size_t& tests) {
+    double t = kInf;
+    for (int i = 0; i < 3; ++i) t = std::min(t, timer(hits, tests));
+    return t;
+  };
+  struct Form {
+    const char* name;
+    double seconds;
+    std::size_t hits, tests;
+  };
+  auto row = [&](const char* test, Form a, Form b) {
+    const Form& f = a.seconds <= b.seconds ? a : b;
+    std::printf("%s,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", test, f.tests / f.seconds * 1e-6, f.tests, f.hits,
+                scene.triangles.size());
+    std::fprintf(stderr, "%s: combined branch %.1f M/s, early exit %.1f M/s\n", test, a.tests / a.seconds * 1e-6,
+                 b.tests / b.seconds * 1e-6);
+  };
+  Form wc{"combined"}, we{"early"}, mc{"combined"}, me{"early"};
+  wc.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<WaldTest, false>(scene, gather, pairs, h, n); }, wc.hits, wc.tests);
+  we.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<WaldTest, true>(scene, gather, pairs, h, n); }, we.hits, we.tests);
+  mc.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<MtTest, false>(scene, gather, pairs, h, n); }, mc.hits, mc.tests);
+  me.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<MtTest, true>(scene, gather, pairs, h, n); }, me.hits, me.tests);
+  row("wald_test", wc, we);
+  row("mt_test", mc, me);
   return 0;
 }
 

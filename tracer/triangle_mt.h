@@ -21,6 +21,32 @@ struct MtTest {
     return Record{tri.v0, tri.v1 - tri.v0, tri.v2 - tri.v0, prim};
   }
 
+  // The paper's order: exit as soon as u, then v, then the distance fails. Same answers as
+  // intersect(); faster alone on a stream of tests, slower inside traversal (mispredictions).
+  static bool intersect_early(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
+    const vec3 dir(d[0], d[1], d[2]);
+    const vec3 p = glm::cross(dir, r.e2);
+    const float det = glm::dot(r.e1, p);
+    const float sign = std::copysign(1.0f, det), scale = std::abs(det);
+    const vec3 s = vec3(o[0], o[1], o[2]) - r.v0;
+    const float u = glm::dot(s, p) * sign;
+    const float eps4 = 4.0f * std::numeric_limits<float>::epsilon();
+    const float slack_u = scale * kEdgeSlack + eps4 * glm::dot(glm::abs(s), glm::abs(p));
+    if (!((u >= -slack_u) & (u <= scale + slack_u))) return false;
+    const vec3 q = glm::cross(s, r.e1);
+    const float v = glm::dot(dir, q) * sign;
+    const float slack_v = scale * kEdgeSlack + eps4 * glm::dot(glm::abs(dir), glm::abs(q));
+    if (v < -slack_v || u + v > scale + slack_u + slack_v) return false;
+    const float t = glm::dot(r.e2, q) * sign;
+    if (!((t < hit.t * scale) & (t > tmin * scale))) return false;
+    const float inv = 1.0f / scale;
+    hit.t = t * inv;
+    hit.u = u * inv;
+    hit.v = v * inv;
+    hit.prim = r.prim;
+    return true;
+  }
+
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
     const vec3 dir(d[0], d[1], d[2]);
     const vec3 p = glm::cross(dir, r.e2);

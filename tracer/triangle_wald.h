@@ -69,6 +69,32 @@ struct WaldTest {
     return r;
   }
 
+  // The thesis' order: exit as soon as the distance, then beta, then gamma fails. Same answers as
+  // intersect(); faster alone on a stream of tests, slower inside traversal (mispredictions).
+  static bool intersect_early(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
+    static constexpr std::uint32_t next[5] = {0, 1, 2, 0, 1};
+    const std::uint32_t k = r.axis(), ku = next[k + 1], kv = next[k + 2];
+    const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;
+    const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
+    const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;
+    const float sign = std::copysign(1.0f, denom), scale = std::abs(denom);
+    const float t_scaled = t_num * sign;
+    if (!((t_scaled < hit.t * scale) & (t_scaled > tmin * scale))) return false;
+    const float slack = scale * kEdgeSlack + scale * (std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
+    const float hu = (du * denom + t_num * d[ku]) * sign;
+    const float hv = (dv * denom + t_num * d[kv]) * sign;
+    const float beta = hu * r.b_nu + hv * r.b_nv;
+    if (beta < -slack) return false;
+    const float gamma = hu * r.c_nu + hv * r.c_nv;
+    if (gamma < -slack || beta + gamma > scale + slack) return false;
+    const float inv = 1.0f / scale;
+    hit.t = t_scaled * inv;
+    hit.u = beta * inv;
+    hit.v = gamma * inv;
+    hit.prim = r.primitive();
+    return true;
+  }
+
   // Updates hit if this triangle is hit in (tmin, hit.t). o and d as arrays for indexed access.
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
     static constexpr std::uint32_t next[5] = {0, 1, 2, 0, 1};
