@@ -120,30 +120,28 @@ int run_csv(const Options& opt) {
   // Triangle-test microbenchmark on the pairs traversal really tests.
   KdWaldScalarTracer kd(scene);
   TestPairs pairs = tested_pairs(kd, gather, 32 * 16384);
-  // Each test in both forms (one combined branch; the published early exits), best time of 3;
-  // the row of each test is its faster form, named in the kind column.
-  auto best_of = [&](auto timer, std::size_t& hits, std::size_t& tests) {
-    double t = kInf;
-    for (int i = 0; i < 3; ++i) t = std::min(t, timer(hits, tests));
-    return t;
-  };
+  // Each test in both forms (one combined branch; the published early exits), the four timings
+  // interleaved over 5 rounds (this VM's speed drifts), best of each; the row of each test is
+  // its faster form.
   struct Form {
-    const char* name;
-    double seconds;
-    std::size_t hits, tests;
+    double seconds = kInf;
+    std::size_t hits = 0, tests = 0;
+    void keep(double s) { seconds = std::min(seconds, s); }
   };
-  auto row = [&](const char* test, Form a, Form b) {
+  auto row = [&](const char* test, const Form& a, const Form& b) {
     const Form& f = a.seconds <= b.seconds ? a : b;
     std::printf("%s,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", test, f.tests / f.seconds * 1e-6, f.tests, f.hits,
                 scene.triangles.size());
     std::fprintf(stderr, "%s: combined branch %.1f M/s, early exit %.1f M/s\n", test, a.tests / a.seconds * 1e-6,
                  b.tests / b.seconds * 1e-6);
   };
-  Form wc{"combined"}, we{"early"}, mc{"combined"}, me{"early"};
-  wc.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<WaldTest, false>(scene, gather, pairs, h, n); }, wc.hits, wc.tests);
-  we.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<WaldTest, true>(scene, gather, pairs, h, n); }, we.hits, we.tests);
-  mc.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<MtTest, false>(scene, gather, pairs, h, n); }, mc.hits, mc.tests);
-  me.seconds = best_of([&](auto& h, auto& n) { return time_triangle_test<MtTest, true>(scene, gather, pairs, h, n); }, me.hits, me.tests);
+  Form wc, we, mc, me;
+  for (int round = 0; round < 5; ++round) {
+    wc.keep(time_triangle_test<WaldTest, false>(scene, gather, pairs, wc.hits, wc.tests));
+    mc.keep(time_triangle_test<MtTest, false>(scene, gather, pairs, mc.hits, mc.tests));
+    we.keep(time_triangle_test<WaldTest, true>(scene, gather, pairs, we.hits, we.tests));
+    me.keep(time_triangle_test<MtTest, true>(scene, gather, pairs, me.hits, me.tests));
+  }
   row("wald_test", wc, we);
   row("mt_test", mc, me);
   return 0;
