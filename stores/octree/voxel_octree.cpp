@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include "stores/octree/radix_sort.h"
 #include "stores/octree/tri_box.h"
 #include "tracer/parallel.h"
 
@@ -22,6 +23,15 @@ std::uint64_t spread_bits(std::uint64_t x) {  // 21 bits -> every third bit
   return x;
 }
 
+std::uint32_t compact_bits(std::uint64_t x) {  // every third bit -> 21 bits (inverse of spread_bits)
+  x &= 0x1249249249249249ull;
+  x = (x | x >> 2) & 0x10c30c30c30c30c3ull;
+  x = (x | x >> 4) & 0x100f00f00f00f00full;
+  x = (x | x >> 8) & 0x1f0000ff0000ffull;
+  x = (x | x >> 16) & 0x1f00000000ffffull;
+  x = (x | x >> 32) & 0x1fffff;
+  return static_cast<std::uint32_t>(x);
+}
 
 struct Pair {
   std::uint64_t cell;
@@ -35,20 +45,28 @@ struct Geometry {
   int depth;
 };
 
-// Recursive SAT descent of one triangle from cell (x, y, z) at `level`.
-void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, std::uint32_t x, std::uint32_t y,
-                       std::uint32_t z, int level, big_vector<Pair>& out) {
-  const float cell = g.side / static_cast<float>(1u << level);
-  const vec3 center = g.origin + (vec3(x, y, z) + 0.5f) * cell;
-  // A hair larger than the cell, so geometry exactly on a cell face is in both neighbours.
-  const vec3 half(cell * (0.5f + 1e-5f));
-  if (!triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) return;
+// Recursive SAT descent of one triangle from cell (x, y, z) at `level`. lo, hi: the leaf range
+// of the triangle's padded bounds; cells outside it are skipped without a test, and a leaf that
+// is the whole range holds the triangle without one.
+void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, const std::uint32_t lo[3],
+                       const std::uint32_t hi[3], std::uint32_t x, std::uint32_t y, std::uint32_t z, int level,
+                       big_vector<Pair>& out) {
+  const int s = g.depth - level;
+  if (x < lo[0] >> s || x > hi[0] >> s || y < lo[1] >> s || y > hi[1] >> s || z < lo[2] >> s || z > hi[2] >> s) return;
+  const bool whole = s == 0 && lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
+  if (!whole) {
+    const float cell = g.side / static_cast<float>(1u << level);
+    const vec3 center = g.origin + (vec3(x, y, z) + 0.5f) * cell;
+    // A hair larger than the cell, so geometry exactly on a cell face is in both neighbours.
+    const vec3 half(cell * (0.5f + 1e-5f));
+    if (!triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) return;
+  }
   if (level == g.depth) {
     out.push_back({VoxelOctree::morton(x, y, z), tri});
     return;
   }
   for (std::uint32_t o = 0; o < 8; ++o)
-    voxelize_triangle(g, t, tri, 2 * x + (o & 1u), 2 * y + ((o >> 1) & 1u), 2 * z + (o >> 2), level + 1, out);
+    voxelize_triangle(g, t, tri, lo, hi, 2 * x + (o & 1u), 2 * y + ((o >> 1) & 1u), 2 * z + (o >> 2), level + 1, out);
 }
 
 struct CellVoxels {
@@ -153,6 +171,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   std::vector<big_vector<Pair>> scratch(threads);
   parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int tid) {
     big_vector<Pair>& pairs = scratch[tid];
+    big_vector<std::uint64_t> keys;
     for (std::size_t r = rb; r < re; ++r) {
       if (region_start[r] == region_start[r + 1]) continue;
       std::uint32_t rc[3] = {0, 0, 0};
@@ -173,9 +192,18 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
                                         (lo[2] >> (depth_ - level)) != (hi[2] >> (depth_ - level))))
           --level;
         const int s = depth_ - level;
-        voxelize_triangle(g, scene.triangles[tri], tri, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
+        voxelize_triangle(g, scene.triangles[tri], tri, lo, hi, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
       }
-      std::sort(pairs.begin(), pairs.end());
+      if (3 * depth_ <= 32) {
+        // Pairs arrive in triangle order; a stable radix sort on the cell code alone gives the
+        // comparison sort's (cell, triangle) order in three linear passes.
+        keys.resize(pairs.size());
+        for (std::size_t i = 0; i < pairs.size(); ++i) keys[i] = pairs[i].cell << 32 | pairs[i].tri;
+        radix_sort_bits(keys, 32, 32 + 3 * depth_);
+        for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = Pair{keys[i] >> 32, static_cast<std::uint32_t>(keys[i])};
+      } else {
+        std::sort(pairs.begin(), pairs.end());
+      }
       RegionOut& o = out[r];
       o.pairs = pairs.size();
       const std::size_t max_voxels = pairs.size() * (params.two_sided ? 2 : 1);
@@ -188,9 +216,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       for (std::size_t i = 0; i < pairs.size();) {
         cv.cell = pairs[i].cell;
         cv.count = 0;
-        std::uint32_t xyz[3] = {0, 0, 0};
-        for (int bit = 0; bit < depth_; ++bit)
-          for (int a = 0; a < 3; ++a) xyz[a] |= static_cast<std::uint32_t>((cv.cell >> (3 * bit + a)) & 1u) << bit;
+        const std::uint32_t xyz[3] = {compact_bits(cv.cell), compact_bits(cv.cell >> 1), compact_bits(cv.cell >> 2)};
         const vec3 centre = origin_ + (vec3(xyz[0], xyz[1], xyz[2]) + 0.5f) * voxel_side_;
         for (; i < pairs.size() && pairs[i].cell == cv.cell; ++i) {
           const std::uint32_t tri = pairs[i].tri;

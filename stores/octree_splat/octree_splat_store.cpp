@@ -6,7 +6,7 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "stores/octree_splat/radix_sort.h"
+#include "stores/octree/radix_sort.h"
 #include "tracer/parallel.h"
 
 namespace octgi {

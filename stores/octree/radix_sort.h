@@ -1,4 +1,5 @@
-// Stable LSD radix sort of 64-bit keys on a bit field, for ordering photons by Morton code.
+// Stable LSD radix sort of 64-bit keys on a bit field, for Morton orders (voxelization pairs,
+// photons before splatting).
 // Keys are (code << 32 | index): sorting stably on the code bits gives the same order as a
 // full comparison sort (index breaks ties), in ceil(bits / 11) linear passes of 2048 buckets
 // instead of N log N comparisons with their mispredicted branches.
