@@ -3,7 +3,9 @@
 // then a query returns the irradiance of the single nearest precomputed point whose normal
 // agrees with the query's (dot > lookup_cos), black if none lies within the lookup radius.
 // Build: kd_knn balance + fraction * N estimates + one more balance. Query: one filtered 1-NN
-// descent of a heap-order kd-tree, O(log M). Memory: 16 + 24 bytes per precomputed point.
+// descent of a heap-order kd-tree, O(log M), prefetching grandchildren. (Batches: 16 descents
+// interleaved node by node measured slower than one after another, 724 vs 504 ns, so batches
+// use the plain loop.) Memory: 16 + 24 bytes per precomputed point.
 #pragma once
 #include "stores/irradiance_store.h"
 #include "stores/kd_knn/kd_knn_store.h"
