@@ -308,6 +308,20 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     nodes_[path_block[depth_] + octant(code, depth_)] = ((first[c] + 1) << 3) | (counts[c] - 1u);
   }
 
+  // 5. The dense top: entries at level T for direct indexing (T = 0: the root block).
+  top_level_ = std::min(depth_ - 1, 4);
+  const std::uint32_t top_side = 1u << top_level_;
+  top_.assign(std::size_t{top_side} * top_side * top_side, 0);
+  for (std::uint32_t z = 0; z < top_side; ++z)
+    for (std::uint32_t y = 0; y < top_side; ++y)
+      for (std::uint32_t x = 0; x < top_side; ++x) {
+        const std::uint32_t c[3] = {x, y, z};
+        std::uint32_t v = 0;  // block 0 holds the root's children
+        for (int shift = top_level_ - 1; shift >= 0; --shift)
+          if ((v = nodes_[v + octant_of(c, shift)]) == 0) break;
+        top_[(std::size_t{z} * top_side + y) * top_side + x] = v;
+      }
+
   VoxelizeStats s;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.triangles = scene.triangles.size();

@@ -70,17 +70,26 @@ class VoxelOctree {
     return true;
   }
 
-  // Leaf entry of p (0: outside or empty); one descent of depth D.
+  // Leaf entry of p (0: outside or empty): one table read for the top levels, then a descent
+  // of the remaining D - T levels.
   std::uint32_t leaf_entry(const vec3& p) const {
     std::uint32_t c[3];
     if (!cell_of(p, c)) return 0;
-    std::uint32_t block = 0;
-    for (int shift = depth_ - 1;; --shift) {
-      const std::uint32_t octant = ((c[0] >> shift) & 1u) | (((c[1] >> shift) & 1u) << 1) | (((c[2] >> shift) & 1u) << 2);
-      const std::uint32_t v = nodes_[block + octant];
-      if (v == 0 || shift == 0) return v;
-      block = v;
-    }
+    std::uint32_t v = top_entry(c);  // a block index; 0 is empty except at T = 0 (the root block)
+    if (v == 0 && top_level_ > 0) return 0;
+    for (int shift = depth_ - top_level_ - 1; shift >= 0; --shift)
+      if ((v = nodes_[v + octant_of(c, shift)]) == 0) return 0;
+    return v;
+  }
+  static std::uint32_t octant_of(const std::uint32_t c[3], int shift) {
+    return ((c[0] >> shift) & 1u) | (((c[1] >> shift) & 1u) << 1) | (((c[2] >> shift) & 1u) << 2);
+  }
+  // The entry of leaf cell c's ancestor at level top_level(), by direct index: the top levels
+  // are a dense grid, so their descent is one lookup (a block index, 0 if empty).
+  int top_level() const { return top_level_; }
+  std::uint32_t top_entry(const std::uint32_t c[3]) const {
+    const int s = depth_ - top_level_;
+    return top_[((c[2] >> s) << (2 * top_level_)) | ((c[1] >> s) << top_level_) | (c[0] >> s)];
   }
   static std::uint32_t first_voxel(std::uint32_t entry) { return (entry >> 3) - 1; }
   static std::uint32_t voxel_run(std::uint32_t entry) { return (entry & 7u) + 1; }
@@ -150,6 +159,8 @@ class VoxelOctree {
   vec3 origin_{0.0f};
   float cube_side_ = 1.0f, voxel_side_ = 1.0f, inv_voxel_side_ = 1.0f;
   big_vector<std::uint32_t> nodes_;
+  int top_level_ = 0;
+  std::vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = min(D - 1, 4)
   big_vector<vec3> normals_;         // unit average normal per voxel
   big_vector<vec3> surface_points_;  // cell centre projected onto the voxel's surface
 };

@@ -261,16 +261,17 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
     std::uint32_t cell[kGroup][3];
     std::uint32_t block[kGroup];
     bool live[kGroup];
+    const bool root_block = octree_.top_level() == 0;  // T = 0: entry 0 is the root block, not empty
     for (std::size_t i = 0; i < m; ++i) {
       live[i] = octree_.cell_of(q[g + i].position, cell[i]);
-      block[i] = 0;
+      block[i] = live[i] ? octree_.top_entry(cell[i]) : 0u;
+      live[i] = live[i] && (block[i] != 0 || root_block);
+      if (live[i]) __builtin_prefetch(nodes + block[i]);
     }
-    for (int shift = depth - 1; shift >= 0; --shift) {
+    for (int shift = depth - octree_.top_level() - 1; shift >= 0; --shift) {
       for (std::size_t i = 0; i < m; ++i) {
         if (!live[i]) continue;
-        const std::uint32_t octant = ((cell[i][0] >> shift) & 1u) | (((cell[i][1] >> shift) & 1u) << 1) |
-                                     (((cell[i][2] >> shift) & 1u) << 2);
-        const std::uint32_t v = nodes[block[i] + octant];
+        const std::uint32_t v = nodes[block[i] + VoxelOctree::octant_of(cell[i], shift)];
         block[i] = v;
         if (v == 0) {
           live[i] = false;
