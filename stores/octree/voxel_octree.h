@@ -12,7 +12,8 @@
 // Build: the cube is cut into 512 regions voxelized in parallel: per triangle a recursive SAT
 // descent from the smallest cell holding it, (cell, triangle) pairs sorted per region, then
 // clustered; regions concatenate in Morton order. O(pairs log pairs), deterministic for any
-// thread count. Query descent: D block reads.
+// thread count. Query: one read of a dense table for the top T = min(D - 1, 5) levels, then
+// D - T block reads.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -46,9 +47,9 @@ class VoxelOctree {
   vec3 origin() const { return origin_; }
   float cube_side() const { return cube_side_; }
   std::size_t voxel_count() const { return normals_.size(); }
-  std::size_t node_count() const { return nodes_.size(); }
+  std::size_t node_count() const { return nodes_.size() + top_.size(); }  // entries, top table included
   std::size_t memory_bytes() const {  // structure only (nodes, normals, surface points)
-    return nodes_.size() * 4 + normals_.size() * sizeof(vec3) + surface_points_.size() * sizeof(vec3);
+    return (nodes_.size() + top_.size()) * 4 + normals_.size() * sizeof(vec3) + surface_points_.size() * sizeof(vec3);
   }
   const big_vector<vec3>& normals() const { return normals_; }
   const big_vector<vec3>& surface_points() const { return surface_points_; }
@@ -160,7 +161,7 @@ class VoxelOctree {
   float cube_side_ = 1.0f, voxel_side_ = 1.0f, inv_voxel_side_ = 1.0f;
   big_vector<std::uint32_t> nodes_;
   int top_level_ = 0;
-  std::vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = min(D - 1, 4)
+  std::vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = min(D - 1, 5): at most 128 KiB
   big_vector<vec3> normals_;         // unit average normal per voxel
   big_vector<vec3> surface_points_;  // cell centre projected onto the voxel's surface
 };
