@@ -36,7 +36,9 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   const float width = params.filter_width > 0 ? params.filter_width : 2.0f * octree_.voxel_side();
   h_ = 0.5f * (width + octree_.voxel_side());
   query_cos_ = params.query_cos;
-  region_level_ = std::min(octree_.depth(), 3);  // up to 512 regions to share among threads
+  // Up to 512 regions to share among threads; one thread needs none. Each voxel still receives
+  // its photons in photon order, so the sums are bit-identical for any region count.
+  region_level_ = threads_ > 1 ? std::min(octree_.depth(), 3) : 0;
   splat_s_ = 0;
   photons_ = splats_ = lost_ = 0;
   prepare_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
