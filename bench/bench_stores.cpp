@@ -1,9 +1,10 @@
 // bench_stores: every irradiance store on the same photons and the same query points.
 // Photons are traced once on the scene (default cornell_bunnies, about 3M stored); the query
 // points are the hit points of a small final gather, recorded in gather order. Each store is
-// built, then queried over all points on one thread (best of 3 passes).
+// built, then queried over all points on one thread, in each of several rounds (best kept).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
-//                [--only STORE,STORE]
+//                [--only STORE,STORE] [--rounds N]
+// Every store is built and queried in each of N rounds (default 3), in turn; best times kept.
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
 // points instead of recording (experiments/lib/query_points.h).
@@ -34,11 +35,12 @@ struct Options {
   bool voxelize = false;
   std::string save_queries, load_queries;  // recorded gather hits to / from a file
   std::string only;                        // comma-separated store names; empty: all
+  int rounds = 3;                          // builds and query passes per store, interleaved; best kept
 };
 
 struct Workload {
   Scene scene;
-  std::vector<Photon> photons;
+  PhotonList photons;
   PhotonStats photon_stats;
   std::vector<QueryPoint> queries;
 };
@@ -52,7 +54,13 @@ Workload make_workload(const Options& opt) {
     pp.emitted = opt.emitted;
     pp.seed = 1;
     pp.threads = opt.threads;
-    w.photons = trace_photon_list(w.scene, tr, pp, &w.photon_stats);
+    // The trace is timed over `rounds` repetitions (identical photons each time), best kept:
+    // it is part of every store's photon phase, so its noise would enter every ratio.
+    for (int round = 0; round < std::max(1, opt.rounds); ++round) {
+      PhotonStats st;
+      w.photons = trace_photon_list(w.scene, tr, pp, &st);
+      if (round == 0 || st.seconds < w.photon_stats.seconds) w.photon_stats = st;
+    }
     KdKnnStore none;
     none.build(w.scene, {}, KdKnnParams{});
     GatherParams gp;
@@ -67,10 +75,12 @@ Workload make_workload(const Options& opt) {
   return w;
 }
 
+constexpr int kPasses = 1;  // query passes per round; the rounds repeat them
+
 template <class S>
 double time_queries(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
   double best = kInf;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < kPasses; ++rep) {
     Rgb sum(0.0f);
     auto t0 = std::chrono::steady_clock::now();
     for (const QueryPoint& p : q) sum += store.irradiance(p.position, p.normal);
@@ -87,7 +97,7 @@ double time_batched(const S& store, const std::vector<QueryPoint>& q, double& ch
   constexpr std::size_t kBatch = 16;
   double best = kInf;
   Rgb out[kBatch];
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < kPasses; ++rep) {
     Rgb sum(0.0f);
     auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < q.size(); i += kBatch) {
@@ -126,7 +136,7 @@ int run_voxelize(const Options& opt) {
   for (int depth = 8; depth <= 11; ++depth) {
     double best = kInf;
     VoxelizeStats st;
-    for (int rep = 0; rep < 3; ++rep) {
+    for (int rep = 0; rep < kPasses; ++rep) {
       VoxelOctree octree;
       st = octree.build(scene, VoxelizeParams{depth, false, opt.threads});
       best = std::min(best, st.seconds);
@@ -141,23 +151,37 @@ int run_csv(const Options& opt) {
   Workload w = make_workload(opt);
   std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_batched,trace_s,build_s,"
               "memory_bytes,bytes_per_photon,threads,checksum,detail\n");
-  for (const Run& run : runs(opt.threads)) {
-    if (!opt.only.empty() && ("," + opt.only + ",").find("," + run.store + ",") == std::string::npos) continue;
-    AnyStore store = make_store(run.store, run.params);
-    with_store(store, [&](auto& s, auto& params) {
-      BuildStats b = s.build(w.scene, w.photons, params);
-      double checksum = 0;
-      double secs = time_queries(s, w.queries, checksum), checksum_batched = 0;
-      double batched = time_batched(s, w.queries, checksum_batched);
-      if (checksum_batched != checksum) std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", run.store.c_str());
-      std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", run.store.c_str(), run.engine.c_str(),
-                  w.photon_stats.emitted, b.photons_stored, w.queries.size(), 1e9 * secs / w.queries.size(),
-                  1e9 * batched / w.queries.size(),
-                  w.photon_stats.seconds, b.build_s, b.memory_bytes,
-                  static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored), opt.threads,
-                  checksum, b.detail.c_str());
-      std::fflush(stdout);
-    });
+  // Rounds over all stores in turn (this VM's speed drifts by tens of percent over minutes),
+  // keeping each store's best build and best query times; rows printed after the last round.
+  struct Best {
+    BuildStats build;
+    double single = kInf, batched = kInf, checksum = 0;
+  };
+  std::vector<Run> selected;
+  for (const Run& run : runs(opt.threads))
+    if (opt.only.empty() || ("," + opt.only + ",").find("," + run.store + ",") != std::string::npos) selected.push_back(run);
+  std::vector<Best> best(selected.size());
+  for (int round = 0; round < std::max(1, opt.rounds); ++round)
+    for (std::size_t i = 0; i < selected.size(); ++i) {
+      AnyStore store = make_store(selected[i].store, selected[i].params);
+      with_store(store, [&](auto& s, auto& params) {
+        BuildStats b = s.build(w.scene, w.photons, params);
+        if (round == 0 || b.build_s < best[i].build.build_s) best[i].build = b;
+        double checksum = 0, checksum_batched = 0;
+        best[i].single = std::min(best[i].single, time_queries(s, w.queries, checksum));
+        best[i].batched = std::min(best[i].batched, time_batched(s, w.queries, checksum_batched));
+        if (checksum_batched != checksum)
+          std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", selected[i].store.c_str());
+        best[i].checksum = checksum;
+      });
+    }
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    const BuildStats& b = best[i].build;
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", selected[i].store.c_str(),
+                selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
+                1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
+                b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
+                opt.threads, best[i].checksum, b.detail.c_str());
   }
   return 0;
 }
@@ -178,6 +202,7 @@ int main(int argc, char** argv) {
     else if (a == "--threads" && i + 1 < argc) opt.threads = std::stoi(argv[++i]);
     else if (a == "--tracer" && i + 1 < argc) opt.tracer = argv[++i];
     else if (a == "--only" && i + 1 < argc) opt.only = argv[++i];
+    else if (a == "--rounds" && i + 1 < argc) opt.rounds = std::stoi(argv[++i]);
     else if (a == "--query-image" && i + 1 < argc) opt.query_image = std::stoi(argv[++i]);
     else rest.push_back(argv[i]);
   }

@@ -129,7 +129,7 @@ int run(const Args& args) {
   for (const ExpandedRun& r : cfg.runs) shard_runs += r.index % args.shards == args.shard;
   Progress sweep("sweep", shard_runs, "runs");  // rate and ETA over the runs (terminals only)
   std::size_t cached_emitted = 0;
-  std::vector<Photon> photons;
+  PhotonList photons;
   PhotonStats photon_stats;
   for (const ExpandedRun& run : cfg.runs) {
     if (run.index % args.shards != args.shard) continue;
@@ -150,7 +150,7 @@ int run(const Args& args) {
           if constexpr (std::is_same_v<S, OctreeSplatStore>) {
             auto t0 = std::chrono::steady_clock::now();
             store.prepare(scene, params);
-            trace_photons(scene, tr, pp, [&](std::vector<Photon>& chunk) { store.splat(chunk); });
+            trace_photons(scene, tr, pp, [&](PhotonList& chunk) { store.splat(chunk); });
             build = store.finish();
             const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             trace_s = total - build.build_s;  // build_s = voxelize + splat

@@ -38,7 +38,7 @@ template <class P>
 concept StoreParams = std::default_initializable<P> && requires(P p, ParamNamePrinter v) { p.visit(v); };
 
 template <class S>
-concept IrradianceStore = requires(S s, const S& cs, const Scene& scene, const std::vector<Photon>& photons,
+concept IrradianceStore = requires(S s, const S& cs, const Scene& scene, const PhotonList& photons,
                                    const typename S::Params& params, const vec3& x, const vec3& n) {
   requires StoreParams<typename S::Params>;
   { S::name } -> std::convertible_to<std::string_view>;

@@ -13,8 +13,8 @@
 namespace octgi {
 namespace {
 
-std::vector<Photon> random_photons(std::size_t n, std::uint64_t seed) {
-  std::vector<Photon> out(n);
+PhotonList random_photons(std::size_t n, std::uint64_t seed) {
+  PhotonList out(n);
   for (std::size_t i = 0; i < n; ++i) {
     Pcg32 rng(seed, i);
     out[i] = Photon{vec3(rng.uniform(), rng.uniform(), rng.uniform()), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1e-3f), 0};
@@ -31,7 +31,7 @@ Scene unit_scene() {
 }
 
 // Neighbour sets equal as sets, allowing swaps among photons at exactly the k-th distance.
-void expect_same_neighbours(const std::vector<Photon>& photons, const std::vector<std::uint32_t>& got,
+void expect_same_neighbours(const PhotonList& photons, const std::vector<std::uint32_t>& got,
                             const std::vector<std::uint32_t>& want, const vec3& q, const char* engine) {
   ASSERT_EQ(got.size(), want.size()) << engine;
   if (want.empty()) return;
@@ -45,7 +45,7 @@ void expect_same_neighbours(const std::vector<Photon>& photons, const std::vecto
   for (std::uint32_t i : diff) EXPECT_EQ(d2(i), kth) << engine << ": photon " << i << " differs, not a tie";
 }
 
-void check_engines_against_brute_force(const Scene& scene, const std::vector<Photon>& photons,
+void check_engines_against_brute_force(const Scene& scene, const PhotonList& photons,
                                        const std::vector<vec3>& queries) {
   KdKnnParams p;
   p.k = 50;
@@ -118,7 +118,7 @@ TEST(KdStoresBehaviour, PhotonsAndStoresAreBitIdenticalForOneAndTwoThreads) {
 
 TEST(KdStoresBehaviour, AllPhotonsAtOnePointGiveNoNanAndNoDivisionByZero) {
   Scene s = unit_scene();
-  std::vector<Photon> photons(100, Photon{vec3(0.5f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+  PhotonList photons(100, Photon{vec3(0.5f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
   KdKnnParams p;
   for (const char* engine : {"own", "nanoflann", "flann"}) {
     p.engine = engine;
@@ -145,7 +145,7 @@ TEST(KdStoresBehaviour, AllPhotonsAtOnePointGiveNoNanAndNoDivisionByZero) {
 
 TEST(KdStoresBehaviour, EmptyPhotonListGivesBlack) {
   Scene s = unit_scene();
-  std::vector<Photon> none;
+  PhotonList none;
   for (const char* engine : {"own", "nanoflann", "flann"}) {
     KdKnnParams p;
     p.engine = engine;

@@ -87,7 +87,7 @@ TEST(OctreeAnalytic, SplatOfUniformDensityEqualsKernelWeightedDensity) {
   scene.materials.push_back(Material{"w", Rgb(0.5f), Rgb(0.0f)});
   test::add_quad(scene, vec3(0, 0, 0), vec3(0, 0, 1), vec3(1, 0, 1), vec3(1, 0, 0), 0);  // normal +y
   scene.finalize();
-  std::vector<Photon> photons;
+  PhotonList photons;
   const int grid = 400;
   const float power = 1e-3f;
   for (int i = 0; i < grid; ++i)

@@ -21,7 +21,7 @@ Scene plane_scene(float size = 1.0f) {
   return s;
 }
 
-double brute_force(const std::vector<Photon>& photons, const vec3& c, double h) {
+double brute_force(const PhotonList& photons, const vec3& c, double h) {
   double sum = 0;
   for (const Photon& p : photons) {
     const double d2 = glm::dot(dvec3(p.position) - dvec3(c), dvec3(p.position) - dvec3(c)) / (h * h);
@@ -38,7 +38,7 @@ TEST(OctreeHardCases, PhotonsExactlyOnCellFacesEdgesAndCornersSplatLikeAnyOther)
   s.prepare(scene, p);
   const vec3 o = s.octree().origin();
   const float side = s.octree().voxel_side();
-  std::vector<Photon> photons;
+  PhotonList photons;
   for (int i = 4; i < 28; ++i)
     for (int j = 4; j < 28; ++j) {
       // Exactly on cell corners (both coordinates on grid lines), and on faces/edges.
@@ -63,7 +63,7 @@ TEST(OctreeHardCases, PhotonsExactlyOnCellFacesEdgesAndCornersSplatLikeAnyOther)
 
 TEST(OctreeHardCases, QueryOutsideTheRootCubeIsBlack) {
   Scene scene = plane_scene();
-  std::vector<Photon> photons(1000, Photon{vec3(0.5f, 0, 0.5f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+  PhotonList photons(1000, Photon{vec3(0.5f, 0, 0.5f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
   OctreeSplatStore a;
   a.build(scene, photons, OctreeSplatParams{});
   KdToOctreeStore b;
@@ -168,7 +168,7 @@ TEST(OctreeHardCases, MillionsOfPhotonsInOneVoxelMatchDoublePrecision) {
   p.depth = 4;
   s.prepare(scene, p);
   const vec3 target(0.5f, 0.0f, 0.5f);
-  std::vector<Photon> batch;
+  PhotonList batch;
   double want = 0;
   const double h = s.filter_radius();
   for (int k = 0; k < 4; ++k) {
@@ -219,7 +219,7 @@ TEST(OctreeHardCases, DepthOneAndTheDeepestDepthWork) {
   tiny.finalize();
   OctreeSplatStore deep;
   p.depth = VoxelOctree::kMaxDepth;
-  std::vector<Photon> one(1, Photon{vec3(1e-6f, 0, 1e-6f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
+  PhotonList one(1, Photon{vec3(1e-6f, 0, 1e-6f), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
   BuildStats b = deep.build(tiny, one, p);
   EXPECT_GT(b.memory_bytes, 0u);
   EXPECT_LT(deep.voxel_count(), 100u);
@@ -251,8 +251,8 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   for (std::size_t v = 0; v < a.voxel_count(); ++v) ASSERT_EQ(a.voxel_irradiance(v), b.voxel_irradiance(v)) << v;
   // The paper's pipeline: splat chunk by chunk while tracing, no photon list.
   streamed.prepare(scene, p);
-  std::vector<Photon> seen;
-  trace_photons(scene, tracer, pp, [&](std::vector<Photon>& chunk) {
+  PhotonList seen;
+  trace_photons(scene, tracer, pp, [&](PhotonList& chunk) {
     streamed.splat(chunk);
     seen.insert(seen.end(), chunk.begin(), chunk.end());
   });

@@ -25,8 +25,8 @@ struct ErrorSummary {
 };
 
 // Photons of the point light over the black plane (direct only, the plane absorbs everything).
-inline const std::vector<Photon>& point_light_photons() {
-  static const std::vector<Photon> photons = [] {
+inline const PhotonList& point_light_photons() {
+  static const PhotonList photons = [] {
     PointLightPlane p = point_light_plane();
     KdWaldTracer tracer(p.scene);
     PhotonParams pp;
@@ -38,8 +38,8 @@ inline const std::vector<Photon>& point_light_photons() {
   return photons;
 }
 
-inline const std::vector<Photon>& furnace_photons() {
-  static const std::vector<Photon> photons = [] {
+inline const PhotonList& furnace_photons() {
+  static const PhotonList photons = [] {
     Furnace f = furnace();
     KdWaldTracer tracer(f.scene);
     PhotonParams pp;

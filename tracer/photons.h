@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tracer/huge_pages.h"
 #include "tracer/parallel.h"
 #include "tracer/progress.h"
 #include "tracer/rng.h"
@@ -23,6 +24,10 @@ struct Photon {
   Rgb power;      // W per channel
   std::uint32_t bounce;  // 0 for a photon straight from the light
 };
+
+// Photon lists run to hundreds of MB: in huge pages, where a 4 KiB page fault would cost more
+// than the work done on the page (tracer/huge_pages.h).
+using PhotonList = big_vector<Photon>;
 
 struct PhotonParams {
   std::size_t emitted = 100000;   //!< photon paths to emit
@@ -42,7 +47,7 @@ struct PhotonStats {
 // Traces one photon path, appending each diffuse-hit record to out.
 template <Tracer T>
 std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t index,
-                              const PhotonParams& p, double n_emitted, std::vector<Photon>& out, bool& capped) {
+                              const PhotonParams& p, double n_emitted, PhotonList& out, bool& capped) {
   Pcg32 rng(p.seed, index);
   const Rgb area_power = scene.area_light_power(), point_power = scene.point_light_power();
   const float lum_area = luminance(area_power), lum_point = luminance(point_power);
@@ -93,7 +98,7 @@ std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t i
 // (inlined into different callers, the compiler may round a last bit differently).
 template <Tracer T>
 [[gnu::noinline]] std::size_t trace_photon_chunk(const Scene& scene, const T& tracer, std::size_t lo, std::size_t hi,
-                                                 const PhotonParams& p, std::vector<Photon>& out) {
+                                                 const PhotonParams& p, PhotonList& out) {
   std::size_t capped = 0;
   for (std::size_t i = lo; i < hi; ++i) {
     bool cap = false;
@@ -103,7 +108,7 @@ template <Tracer T>
   return capped;
 }
 
-// Traces p.emitted photons; consume(std::vector<Photon>& chunk) is called once per chunk, in
+// Traces p.emitted photons; consume(PhotonList& chunk) is called once per chunk, in
 // photon index order, on the calling thread.
 template <Tracer T, class Consume>
 PhotonStats trace_photons(const Scene& scene, const T& tracer, const PhotonParams& p, Consume&& consume) {
@@ -113,7 +118,7 @@ PhotonStats trace_photons(const Scene& scene, const T& tracer, const PhotonParam
   const int threads = p.threads > 0 ? p.threads : default_threads();
   const std::size_t chunks = (p.emitted + p.chunk - 1) / p.chunk;
   const std::size_t wave = static_cast<std::size_t>(threads) * 4;
-  std::vector<std::vector<Photon>> buffers(wave);
+  std::vector<PhotonList> buffers(wave);
   std::vector<std::size_t> capped(wave);
   Progress progress("photons", p.emitted, "photons");
   auto t0 = std::chrono::steady_clock::now();
@@ -142,10 +147,16 @@ PhotonStats trace_photons(const Scene& scene, const T& tracer, const PhotonParam
 
 // Convenience: the whole photon list.
 template <Tracer T>
-std::vector<Photon> trace_photon_list(const Scene& scene, const T& tracer, const PhotonParams& p,
+PhotonList trace_photon_list(const Scene& scene, const T& tracer, const PhotonParams& p,
                                       PhotonStats* stats_out = nullptr) {
-  std::vector<Photon> all;
-  PhotonStats s = trace_photons(scene, tracer, p, [&](std::vector<Photon>& chunk) {
+  PhotonList all;
+  PhotonStats s = trace_photons(scene, tracer, p, [&](PhotonList& chunk) {
+    // Size the list once from the first chunk's photons per path (+5%): growing a list of
+    // hundreds of MB by doubling costs more in copies and page faults than tracing some chunks.
+    if (all.empty() && p.chunk > 0) {
+      const double chunks = std::ceil(static_cast<double>(p.emitted) / static_cast<double>(p.chunk));
+      all.reserve(static_cast<std::size_t>(1.05 * chunks * static_cast<double>(chunk.size())) + chunk.size());
+    }
     all.insert(all.end(), chunk.begin(), chunk.end());
   });
   if (stats_out) *stats_out = s;

@@ -28,7 +28,11 @@ typedef std::int32_t vint __attribute__((vector_size(4 * kPacketLanes)));
 
 namespace packet {
 
-inline vfloat splat(float x) { return vfloat{} + x; }
+inline vfloat splat(float x) {  // a broadcast (0 + x would cost an add: it is not x for -0)
+  vfloat v;
+  for (int i = 0; i < kPacketLanes; ++i) v[i] = x;
+  return v;
+}
 inline vfloat abs(vfloat x) { return (vfloat)((vint)x & 0x7fffffff); }
 inline vint sign_bits(vfloat x) { return (vint)x & static_cast<std::int32_t>(0x80000000u); }
 inline vfloat flip(vfloat x, vint sign) { return (vfloat)((vint)x ^ sign); }

@@ -13,7 +13,7 @@ namespace octgi {
 namespace {
 
 struct Cloud {
-  const std::vector<vec3>* pts;
+  const big_vector<vec3>* pts;
   std::size_t kdtree_get_point_count() const { return pts->size(); }
   float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
   template <class B>
@@ -53,7 +53,7 @@ thread_local std::vector<Neighbour> tls_neighbours;
 }  // namespace
 
 struct KdKnnStore::External {
-  std::vector<vec3> points;  // input order
+  big_vector<vec3> points;  // input order
   Cloud cloud{&points};
   std::unique_ptr<NanoIndex> nano;
   std::unique_ptr<flann::KDTreeSingleIndex<flann::L2_Simple<float>>> flann;
@@ -75,7 +75,7 @@ void validate(const KdKnnParams& p) {
   if (p.max_radius < 0.0f) throw std::invalid_argument("max_radius must be non-negative");
 }
 
-BuildStats KdKnnStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+BuildStats KdKnnStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
   validate(params);
   auto t0 = std::chrono::steady_clock::now();
   params_ = params;
@@ -85,7 +85,7 @@ BuildStats KdKnnStore::build(const Scene& scene, const std::vector<Photon>& phot
   max_d2_ = radius * radius;
   engine_ = params.engine == "own" ? 0 : params.engine == "nanoflann" ? 1 : 2;
   const int threads = params.threads > 0 ? params.threads : default_threads();
-  std::vector<vec3> pts(photons.size());
+  big_vector<vec3> pts(photons.size());
   for (std::size_t i = 0; i < photons.size(); ++i) pts[i] = photons[i].position;
   external_.reset();
   tree_ = PhotonKdTree{};

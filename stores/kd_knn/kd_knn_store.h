@@ -49,7 +49,7 @@ class KdKnnStore {
   KdKnnStore(KdKnnStore&&) noexcept;
   KdKnnStore& operator=(KdKnnStore&&) noexcept;
 
-  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
   Rgb irradiance(const vec3& x, const vec3& n) const;
   std::size_t memory_bytes() const;
   std::size_t size() const { return normals_.size(); }
@@ -70,9 +70,9 @@ class KdKnnStore {
   int engine_ = 0;
   PhotonKdTree tree_;
   std::unique_ptr<External> external_;
-  std::vector<std::uint32_t> original_;  // payload slot -> index in the input photon list
-  std::vector<vec3> normals_;            // payload in engine order
-  std::vector<Rgb> powers_;
+  big_vector<std::uint32_t> original_;  // payload slot -> index in the input photon list
+  big_vector<vec3> normals_;            // payload in engine order
+  big_vector<Rgb> powers_;
 };
 
 static_assert(IrradianceStore<KdKnnStore>);

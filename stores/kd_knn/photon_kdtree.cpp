@@ -18,10 +18,10 @@ std::size_t left_size(std::size_t n) {
 }
 
 struct Builder {
-  const std::vector<vec3>& pts;
-  std::vector<std::uint32_t>& idx;
-  std::vector<std::uint32_t>& order;
-  std::vector<std::uint32_t>& axis;
+  const big_vector<vec3>& pts;
+  big_vector<std::uint32_t>& idx;
+  big_vector<std::uint32_t>& order;
+  big_vector<std::uint32_t>& axis;
 
   void run(std::size_t lo, std::size_t hi, std::size_t heap, int spare_threads) {
     while (lo < hi) {
@@ -51,9 +51,9 @@ struct Builder {
 
 }  // namespace
 
-std::vector<std::uint32_t> PhotonKdTree::build(const std::vector<vec3>& points, int threads) {
+big_vector<std::uint32_t> PhotonKdTree::build(const big_vector<vec3>& points, int threads) {
   const std::size_t n = points.size();
-  std::vector<std::uint32_t> idx(n), order(n), axis(n);
+  big_vector<std::uint32_t> idx(n), order(n), axis(n);
   for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<std::uint32_t>(i);
   Builder{points, idx, order, axis}.run(0, n, 0, threads - 1);
   nodes_.resize(n);

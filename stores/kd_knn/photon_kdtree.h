@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "tracer/huge_pages.h"
 #include "tracer/math.h"
 
 namespace octgi {
@@ -24,7 +25,7 @@ struct Neighbour {
 class PhotonKdTree {
  public:
   // Returns the permutation: tree node i holds input point order[i].
-  std::vector<std::uint32_t> build(const std::vector<vec3>& points, int threads = 1);
+  big_vector<std::uint32_t> build(const big_vector<vec3>& points, int threads = 1);
 
   std::size_t size() const { return nodes_.size(); }
   std::size_t memory_bytes() const { return nodes_.size() * sizeof(Node); }
@@ -129,7 +130,14 @@ class PhotonKdTree {
     std::size_t count = 0;
     void resize(std::size_t n) {
       std::size_t bytes = ((n + 1) * sizeof(Node) + 63) / 64 * 64;
-      storage.reset(static_cast<Node*>(std::aligned_alloc(64, bytes)));
+      if (bytes >= HugePageAllocator<Node>::kHuge) {  // huge pages, as big_vector
+        bytes = (bytes + HugePageAllocator<Node>::kHuge - 1) / HugePageAllocator<Node>::kHuge * HugePageAllocator<Node>::kHuge;
+        storage.reset(static_cast<Node*>(std::aligned_alloc(HugePageAllocator<Node>::kHuge, bytes)));
+        if (storage) madvise(storage.get(), bytes, MADV_HUGEPAGE);
+      } else {
+        storage.reset(static_cast<Node*>(std::aligned_alloc(64, bytes)));
+      }
+      if (!storage) throw std::bad_alloc();
       count = n;
     }
     Node& operator[](std::size_t i) { return storage[i + 1]; }

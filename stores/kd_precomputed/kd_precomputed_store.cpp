@@ -8,18 +8,18 @@
 
 namespace octgi {
 
-BuildStats KdPrecomputedStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+BuildStats KdPrecomputedStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
   if (!(params.fraction > 0.0f && params.fraction <= 1.0f)) throw std::invalid_argument("fraction must lie in (0, 1]");
   auto t0 = std::chrono::steady_clock::now();
   KdKnnStore knn;
   BuildStats knn_stats = knn.build(scene, photons, params.knn);
   auto t1 = std::chrono::steady_clock::now();
   // Evenly spaced selection: photon i is chosen when floor((i + 1) f) > floor(i f).
-  std::vector<std::uint32_t> chosen;
+  big_vector<std::uint32_t> chosen;
   const double f = params.fraction;
   for (std::size_t i = 0; i < photons.size(); ++i)
     if (std::floor((i + 1) * f) > std::floor(i * f)) chosen.push_back(static_cast<std::uint32_t>(i));
-  std::vector<Rgb> e(chosen.size());
+  big_vector<Rgb> e(chosen.size());
   const int threads = params.knn.threads > 0 ? params.knn.threads : default_threads();
   parallel_for(chosen.size(), threads, 1024, [&](std::size_t b, std::size_t end, int) {
     for (std::size_t i = b; i < end; ++i) {
@@ -28,9 +28,9 @@ BuildStats KdPrecomputedStore::build(const Scene& scene, const std::vector<Photo
     }
   });
   auto t2 = std::chrono::steady_clock::now();
-  std::vector<vec3> pts(chosen.size());
+  big_vector<vec3> pts(chosen.size());
   for (std::size_t i = 0; i < chosen.size(); ++i) pts[i] = photons[chosen[i]].position;
-  std::vector<std::uint32_t> order = tree_.build(pts, threads);
+  big_vector<std::uint32_t> order = tree_.build(pts, threads);
   normals_.resize(order.size());
   irradiance_.resize(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) {

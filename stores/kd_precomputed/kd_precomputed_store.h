@@ -32,7 +32,7 @@ class KdPrecomputedStore {
   using Params = KdPrecomputedParams;
   static constexpr std::string_view name = "kd_precomputed";
 
-  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
   Rgb irradiance(const vec3& x, const vec3& n) const {
     const std::uint32_t i = tree_.nearest(x, max_d2_, [&](std::uint32_t j) { return glm::dot(normals_[j], n) > lookup_cos_; });
     return i == kNoPrim ? Rgb(0.0f) : irradiance_[i];
@@ -44,8 +44,8 @@ class KdPrecomputedStore {
 
  private:
   PhotonKdTree tree_;
-  std::vector<vec3> normals_;   // tree order
-  std::vector<Rgb> irradiance_; // tree order
+  big_vector<vec3> normals_;   // tree order
+  big_vector<Rgb> irradiance_; // tree order
   float max_d2_ = kInf;
   float lookup_cos_ = 0.7f;
 };

@@ -7,7 +7,7 @@
 
 namespace octgi {
 
-BuildStats KdToOctreeStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
   auto t0 = std::chrono::steady_clock::now();
   const int threads = params.knn.threads > 0 ? params.knn.threads : default_threads();
   VoxelizeStats vs = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads});

@@ -36,7 +36,7 @@ class KdToOctreeStore {
   using Params = KdToOctreeParams;
   static constexpr std::string_view name = "kd_to_octree";
 
-  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
   Rgb irradiance(const vec3& x, const vec3& n) const;
   std::size_t memory_bytes() const {
     return octree_.node_count() * 4 + mip_entry_.size() * 4 + voxels_.size() * sizeof(Voxel);

@@ -146,7 +146,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
         for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) ++region_start[region_index(x, y, z) + 1];
   }
   for (std::size_t r = 0; r < regions; ++r) region_start[r + 1] += region_start[r];
-  std::vector<std::uint32_t> region_tris(region_start[regions]);
+  big_vector<std::uint32_t> region_tris(region_start[regions]);
   {
     std::vector<std::uint32_t> fill(region_start.begin(), region_start.end() - 1);
     for (std::uint32_t i = 0; i < scene.triangles.size(); ++i) {
@@ -160,13 +160,20 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
 
   // 2. Per region: (cell, triangle) pairs by SAT descent, sorted; then the voxels of each cell,
   // normals clustered within 45 degrees in triangle order.
-  struct RegionOut {
-    std::vector<std::uint64_t> cells;
-    std::vector<std::uint8_t> counts;
-    std::vector<vec3> normals, points;
-    std::size_t pairs = 0;
+  // Outputs go to one growing buffer per thread (huge pages: per-region vectors would fault in
+  // 4 KiB pages, which costs more than the voxelization on this kind of VM); each region
+  // records where its run lies.
+  struct ThreadOut {
+    big_vector<std::uint64_t> cells;
+    big_vector<std::uint8_t> counts;
+    big_vector<vec3> normals, points;
   };
-  std::vector<RegionOut> out(regions);
+  struct RegionSpan {
+    int thread = 0;
+    std::size_t cell0 = 0, cells = 0, voxel0 = 0, voxels = 0, pairs = 0;
+  };
+  std::vector<ThreadOut> tout(threads);
+  std::vector<RegionSpan> spans(regions);
   const float cos45 = std::cos(glm::radians(45.0f));
   std::vector<big_vector<Pair>> scratch(threads);
   parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int tid) {
@@ -204,13 +211,12 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       } else {
         std::sort(pairs.begin(), pairs.end());
       }
-      RegionOut& o = out[r];
-      o.pairs = pairs.size();
-      const std::size_t max_voxels = pairs.size() * (params.two_sided ? 2 : 1);
-      o.cells.reserve(pairs.size());
-      o.counts.reserve(pairs.size());
-      o.normals.reserve(max_voxels);
-      o.points.reserve(max_voxels);
+      ThreadOut& o = tout[tid];
+      RegionSpan& span = spans[r];
+      span.thread = tid;
+      span.pairs = pairs.size();
+      span.cell0 = o.cells.size();
+      span.voxel0 = o.normals.size();
       CellVoxels cv;
       vec3 unit[kMaxVoxelsPerCell];
       for (std::size_t i = 0; i < pairs.size();) {
@@ -250,36 +256,39 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
           o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
         }
       }
+      span.cells = o.cells.size() - span.cell0;
+      span.voxels = o.normals.size() - span.voxel0;
     }
   });
   scratch.clear();
 
   // 3. Concatenate in region order, which is Morton order.
   std::size_t cells = 0, voxels = 0, total = 0;
-  for (const RegionOut& o : out) cells += o.cells.size(), voxels += o.normals.size(), total += o.pairs;
+  for (const RegionSpan& sp : spans) cells += sp.cells, voxels += sp.voxels, total += sp.pairs;
   if (voxels >= (1u << 29) - 1) throw std::length_error("octree: too many voxels for 29-bit indices; lower the depth");
-  std::vector<std::uint64_t> cell_code(cells);
-  std::vector<std::uint8_t> counts(cells);
-  std::vector<std::uint32_t> first(cells);
+  big_vector<std::uint64_t> cell_code(cells);
+  big_vector<std::uint8_t> counts(cells);
+  big_vector<std::uint32_t> first(cells);
   normals_.resize(voxels);
   surface_points_.resize(voxels);
   std::vector<std::size_t> cell_off(regions + 1, 0), voxel_off(regions + 1, 0);
   for (std::size_t r = 0; r < regions; ++r) {
-    cell_off[r + 1] = cell_off[r] + out[r].cells.size();
-    voxel_off[r + 1] = voxel_off[r] + out[r].normals.size();
+    cell_off[r + 1] = cell_off[r] + spans[r].cells;
+    voxel_off[r + 1] = voxel_off[r] + spans[r].voxels;
   }
   parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int) {
     for (std::size_t r = rb; r < re; ++r) {
-      RegionOut& o = out[r];
-      std::copy(o.cells.begin(), o.cells.end(), cell_code.begin() + cell_off[r]);
-      std::copy(o.counts.begin(), o.counts.end(), counts.begin() + cell_off[r]);
-      std::copy(o.normals.begin(), o.normals.end(), normals_.begin() + voxel_off[r]);
-      std::copy(o.points.begin(), o.points.end(), surface_points_.begin() + voxel_off[r]);
+      const RegionSpan& sp = spans[r];
+      const ThreadOut& o = tout[sp.thread];
+      std::copy_n(o.cells.begin() + sp.cell0, sp.cells, cell_code.begin() + cell_off[r]);
+      std::copy_n(o.counts.begin() + sp.cell0, sp.cells, counts.begin() + cell_off[r]);
+      std::copy_n(o.normals.begin() + sp.voxel0, sp.voxels, normals_.begin() + voxel_off[r]);
+      std::copy_n(o.points.begin() + sp.voxel0, sp.voxels, surface_points_.begin() + voxel_off[r]);
       std::uint32_t v = static_cast<std::uint32_t>(voxel_off[r]);
-      for (std::size_t c = 0; c < o.cells.size(); ++c) first[cell_off[r] + c] = v, v += o.counts[c];
-      o = RegionOut{};
+      for (std::size_t c = 0; c < sp.cells; ++c) first[cell_off[r] + c] = v, v += counts[cell_off[r] + c];
     }
   });
+  tout.clear();
 
   // 4. Blocks of 8 siblings in depth-first pre-order, in one pass over the sorted cells: a
   // cell opens new nodes from the first level where its Morton code differs from the previous

@@ -113,7 +113,12 @@ class VoxelOctree {
       ++common;
     if (common == depth_) --common;  // a single leaf: enumerate its parent's block
     std::uint32_t block = 0;
-    for (int level = 1; level <= common; ++level) {
+    int level = 1;
+    if (top_level_ > 0 && common >= top_level_) {  // the dense top table spares T reads
+      if ((block = top_entry(lo)) == 0) return;
+      level = top_level_ + 1;
+    }
+    for (; level <= common; ++level) {
       const int shift = depth_ - level;
       const std::uint32_t octant = ((lo[0] >> shift) & 1u) | (((lo[1] >> shift) & 1u) << 1) | (((lo[2] >> shift) & 1u) << 2);
       block = nodes_[block + octant];

@@ -45,7 +45,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   return vox_stats_;
 }
 
-void OctreeSplatStore::splat(const std::vector<Photon>& batch) {
+void OctreeSplatStore::splat(const PhotonList& batch) {
   auto t0 = std::chrono::steady_clock::now();
   // The splat reads only position, incident direction and power: copy those, 36 bytes a photon.
   big_vector<SplatPhoton>& sorted = splat_scratch_;
@@ -88,19 +88,28 @@ void OctreeSplatStore::splat(const std::vector<Photon>& batch) {
 namespace {
 
 // Candidate voxels of one photon group, structure of arrays so the per-photon scan vectorizes.
+// Grown by doubling, checked once per leaf, never shrunk: no allocation in the steady state.
 struct SplatCandidates {
   std::vector<float> px, py, pz, nx, ny, nz;
   std::vector<std::uint32_t> cx, cy, cz, voxel;
   mutable std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
-  std::size_t size() const { return voxel.size(); }
-  void clear() {
-    for (auto* v : {&px, &py, &pz, &nx, &ny, &nz}) v->clear();
-    for (auto* v : {&cx, &cy, &cz, &voxel}) v->clear();
+  mutable std::vector<float> d2;                // scratch of the per-photon scan
+  std::size_t n = 0;
+  std::size_t size() const { return n; }
+  void clear() { n = 0; }
+  void reserve_more(std::size_t extra) {
+    if (n + extra <= voxel.size()) return;
+    const std::size_t cap = std::max<std::size_t>(2 * voxel.size(), n + extra);
+    for (auto* v : {&px, &py, &pz, &nx, &ny, &nz}) v->resize(cap);
+    for (auto* v : {&cx, &cy, &cz, &voxel}) v->resize(cap);
+    accepted.resize(cap + 1);
+    d2.resize(cap);
   }
-  void push(const vec3& n, const vec3& p, std::uint32_t v, const std::uint32_t c[3]) {
-    px.push_back(p.x), py.push_back(p.y), pz.push_back(p.z);
-    nx.push_back(n.x), ny.push_back(n.y), nz.push_back(n.z);
-    cx.push_back(c[0]), cy.push_back(c[1]), cz.push_back(c[2]), voxel.push_back(v);
+  void push(const vec3& nrm, const vec3& p, std::uint32_t v, const std::uint32_t c[3]) {
+    px[n] = p.x, py[n] = p.y, pz[n] = p.z;
+    nx[n] = nrm.x, ny[n] = nrm.y, nz[n] = nrm.z;
+    cx[n] = c[0], cy[n] = c[1], cz[n] = c[2], voxel[n] = v;
+    ++n;
   }
 };
 
@@ -186,7 +195,6 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   const vec3* points = center_points_.empty() ? octree_.surface_points().data() : center_points_.data();
   parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
     SplatCandidates cand;
-    std::vector<float> d2s;
     for (std::size_t r = rb; r < re; ++r) {
       if (count[r] == count[r + 1]) continue;
       const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
@@ -213,15 +221,14 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
         cand.clear();
         if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
           octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
+            cand.reserve_more(nv);
             for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
           });
-        d2s.resize(cand.size());
-        cand.accepted.resize(cand.size() + 1);
         for (; g < ge; ++g) {
           const SplatPhoton& p = photons[members[g]];
           std::uint32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};  // empty unless in range
           octree_.range_of(p.position, h_, lo, hi);
-          const bool any = splat_one(p, lo, hi, cand, d2s.data(), h2_loose, inv_h2, norm, region_splats);
+          const bool any = splat_one(p, lo, hi, cand, cand.d2.data(), h2_loose, inv_h2, norm, region_splats);
           if (any) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
         }
       }
@@ -288,7 +295,7 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
   }
 }
 
-BuildStats OctreeSplatStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+BuildStats OctreeSplatStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
   prepare(scene, params);
   splat(photons);
   return finish();

@@ -47,11 +47,11 @@ class OctreeSplatStore {
   static constexpr std::string_view name = "octree_splat";
 
   // Photon-list pipeline: voxelize, splat all photons, finish.
-  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
 
   // Streaming pipeline: prepare (voxelize), splat batches in photon order, finish.
   VoxelizeStats prepare(const Scene& scene, const Params& params);
-  void splat(const std::vector<Photon>& batch);
+  void splat(const PhotonList& batch);
   BuildStats finish();
 
   Rgb irradiance(const vec3& x, const vec3& n) const { return lookup(octree_.leaf_entry(x), n); }

@@ -8,7 +8,7 @@
 
 namespace octgi {
 
-BuildStats ReferenceStore::build(const Scene& scene, const std::vector<Photon>& photons, const Params& params) {
+BuildStats ReferenceStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
   validate(params);
   auto t0 = std::chrono::steady_clock::now();
   params_ = params;

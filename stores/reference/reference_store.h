@@ -11,7 +11,7 @@ class ReferenceStore {
   using Params = KdKnnParams;  // the engine field is ignored
   static constexpr std::string_view name = "reference";
 
-  BuildStats build(const Scene& scene, const std::vector<Photon>& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
   Rgb irradiance(const vec3& x, const vec3& n) const;
   std::size_t memory_bytes() const { return photons_.size() * sizeof(Photon); }
   // The k nearest photon indices, nearest first (ties by index).
@@ -22,7 +22,7 @@ class ReferenceStore {
   Params params_;
   Kernel kernel_ = Kernel::biweight;
   float max_d2_ = kInf;
-  std::vector<Photon> photons_;
+  PhotonList photons_;
 };
 
 static_assert(IrradianceStore<ReferenceStore>);
