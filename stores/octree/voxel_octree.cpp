@@ -174,6 +174,16 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   };
   std::vector<ThreadOut> tout(threads);
   std::vector<RegionSpan> spans(regions);
+  {  // sized from the estimate, so the buffers rarely regrow (each regrowth is fresh memory)
+    const std::size_t per_thread = static_cast<std::size_t>(1.25 * estimate / threads) + 1024;
+    const std::size_t sides = params.two_sided ? 2 : 1;
+    for (ThreadOut& o : tout) {
+      o.cells.reserve(per_thread);
+      o.counts.reserve(per_thread);
+      o.normals.reserve(per_thread * sides);
+      o.points.reserve(per_thread * sides);
+    }
+  }
   const float cos45 = std::cos(glm::radians(45.0f));
   std::vector<big_vector<Pair>> scratch(threads);
   parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int tid) {
@@ -266,24 +276,39 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   std::size_t cells = 0, voxels = 0, total = 0;
   for (const RegionSpan& sp : spans) cells += sp.cells, voxels += sp.voxels, total += sp.pairs;
   if (voxels >= (1u << 29) - 1) throw std::length_error("octree: too many voxels for 29-bit indices; lower the depth");
-  big_vector<std::uint64_t> cell_code(cells);
-  big_vector<std::uint8_t> counts(cells);
+  big_vector<std::uint64_t> cell_code;
+  big_vector<std::uint8_t> counts;
   big_vector<std::uint32_t> first(cells);
-  normals_.resize(voxels);
-  surface_points_.resize(voxels);
   std::vector<std::size_t> cell_off(regions + 1, 0), voxel_off(regions + 1, 0);
+  bool in_order = true;  // one buffer already holds every region in order (one thread): no copy
   for (std::size_t r = 0; r < regions; ++r) {
     cell_off[r + 1] = cell_off[r] + spans[r].cells;
     voxel_off[r + 1] = voxel_off[r] + spans[r].voxels;
+    in_order = in_order && (spans[r].cells == 0 || (spans[r].thread == 0 && spans[r].cell0 == cell_off[r] &&
+                                                    spans[r].voxel0 == voxel_off[r]));
+  }
+  in_order = in_order && tout[0].cells.size() == cells;
+  if (in_order) {
+    cell_code = std::move(tout[0].cells);
+    counts = std::move(tout[0].counts);
+    normals_ = std::move(tout[0].normals);
+    surface_points_ = std::move(tout[0].points);
+  } else {
+    cell_code.resize(cells);
+    counts.resize(cells);
+    normals_.resize(voxels);
+    surface_points_.resize(voxels);
   }
   parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int) {
     for (std::size_t r = rb; r < re; ++r) {
       const RegionSpan& sp = spans[r];
       const ThreadOut& o = tout[sp.thread];
-      std::copy_n(o.cells.begin() + sp.cell0, sp.cells, cell_code.begin() + cell_off[r]);
-      std::copy_n(o.counts.begin() + sp.cell0, sp.cells, counts.begin() + cell_off[r]);
-      std::copy_n(o.normals.begin() + sp.voxel0, sp.voxels, normals_.begin() + voxel_off[r]);
-      std::copy_n(o.points.begin() + sp.voxel0, sp.voxels, surface_points_.begin() + voxel_off[r]);
+      if (!in_order) {
+        std::copy_n(o.cells.begin() + sp.cell0, sp.cells, cell_code.begin() + cell_off[r]);
+        std::copy_n(o.counts.begin() + sp.cell0, sp.cells, counts.begin() + cell_off[r]);
+        std::copy_n(o.normals.begin() + sp.voxel0, sp.voxels, normals_.begin() + voxel_off[r]);
+        std::copy_n(o.points.begin() + sp.voxel0, sp.voxels, surface_points_.begin() + voxel_off[r]);
+      }
       std::uint32_t v = static_cast<std::uint32_t>(voxel_off[r]);
       for (std::size_t c = 0; c < sp.cells; ++c) first[cell_off[r] + c] = v, v += counts[cell_off[r] + c];
     }
