@@ -20,8 +20,8 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   threads_ = params.threads > 0 ? params.threads : default_threads();
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
   const std::size_t n = octree_.voxel_count();
-  voxels_.clear();
-  accum_.assign(n, dvec3(0.0));
+  cells_.assign(n, Cell{});
+  finished_ = false;
   center_points_.clear();
   if (params.distance == "center") {
     // Recover each voxel's cell centre by walking the leaves.
@@ -183,7 +183,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
       const std::uint32_t j = hit[i];
       const double t2 = static_cast<double>(out[j]) * inv_h2_;
       const double w = t2 < 1.0 ? norm_ * (1.0 - t2) * (1.0 - t2) : 0.0;
-      accum_[c.voxel[j]] += power * w;
+      cells_[c.voxel[j]].accum += power * w;
       accepted += t2 < 1.0;
     }
     splats += accepted;
@@ -242,10 +242,13 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
 
 BuildStats OctreeSplatStore::finish() {
   auto t0 = std::chrono::steady_clock::now();
-  voxels_.resize(accum_.size());
-  for (std::size_t i = 0; i < voxels_.size(); ++i) voxels_[i] = Voxel{octree_.normals()[i], Rgb(accum_[i])};
-  const std::size_t accum_bytes = accum_.size() * sizeof(dvec3) + center_points_.size() * sizeof(vec3);
-  big_vector<dvec3>().swap(accum_);
+  const vec3* normals = octree_.normals().data();
+  for (std::size_t i = 0; i < cells_.size(); ++i) {
+    const dvec3 sum = cells_[i].accum;
+    cells_[i].voxel = Voxel{normals[i], Rgb(sum)};
+  }
+  finished_ = true;
+  const std::size_t accum_bytes = cells_.size() * sizeof(Cell) + center_points_.size() * sizeof(vec3);
   big_vector<vec3>().swap(center_points_);
   big_vector<SplatPhoton>().swap(splat_scratch_);
   const double finish_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -287,7 +290,7 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
         } else if (shift > 0) {
           __builtin_prefetch(nodes + v);
         } else {
-          __builtin_prefetch(voxels_.data() + VoxelOctree::first_voxel(v));
+          __builtin_prefetch(&cells_[VoxelOctree::first_voxel(v)]);
         }
       }
     }

@@ -59,13 +59,13 @@ class OctreeSplatStore {
   // in flight per level instead of one.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
-    return octree_.node_count() * 4 + voxels_.size() * sizeof(Voxel);
+    return octree_.node_count() * 4 + (finished_ ? cells_.size() * sizeof(Cell) : 0);
   }
   const VoxelOctree& octree() const { return octree_; }
   float filter_radius() const { return h_; }
   // Irradiance of voxel i (leaf order), its normal and its surface point; for tests.
-  Rgb voxel_irradiance(std::size_t i) const { return voxels_[i].irradiance; }
-  std::size_t voxel_count() const { return voxels_.size(); }
+  Rgb voxel_irradiance(std::size_t i) const { return cells_[i].voxel.irradiance; }
+  std::size_t voxel_count() const { return finished_ ? cells_.size() : 0; }
   // Photons that reached no voxel (no surface of matching orientation in the filter): their
   // power is lost. Many suggest single-sided geometry lit from behind; try two_sided.
   std::size_t lost_photons() const { return lost_; }
@@ -84,8 +84,8 @@ class OctreeSplatStore {
   // power of two covering the filter diameter 2h.
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
-    if (entry == 0) return Rgb(0.0f);
-    const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
+    if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
+    const Voxel* v = &cells_[VoxelOctree::first_voxel(entry)].voxel;
     for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
       if (glm::dot(v[i].normal, n) > query_cos_) return v[i].irradiance;
     return Rgb(0.0f);
@@ -94,10 +94,18 @@ class OctreeSplatStore {
   Params params_;
   VoxelOctree octree_;
   VoxelizeStats vox_stats_;
-  big_vector<Voxel> voxels_;  // query-time voxels, filled by finish()
-  // Splat-time state: the irradiance sums in double, and the kernel distance targets when they
-  // are the cell centres (else the octree's surface points).
-  big_vector<dvec3> accum_;
+  // One array serves both phases: while splatting a cell is the voxel's irradiance sum in
+  // double; finish() turns each, in place, into the query-time voxel (normal, irradiance), the
+  // same 24 bytes. Sparing a second array spares its page faults.
+  union Cell {
+    dvec3 accum;
+    Voxel voxel;
+    Cell() : accum(0.0) {}
+  };
+  static_assert(sizeof(Cell) == sizeof(Voxel) && sizeof(Cell) == sizeof(dvec3));
+  big_vector<Cell> cells_;
+  bool finished_ = false;
+  // Kernel distance targets when they are the cell centres (else the octree's surface points).
   big_vector<vec3> center_points_;
   big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
   float h_ = 1.0f, query_cos_ = 0.7f;
