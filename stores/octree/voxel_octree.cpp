@@ -343,7 +343,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   }
 
   // 5. The dense top: entries at level T for direct indexing (T = 0: the root block).
-  top_level_ = std::min(depth_ - 1, 5);
+  top_level_ = std::min(depth_ - 1, 6);
   const std::uint32_t top_side = 1u << top_level_;
   top_.assign(std::size_t{top_side} * top_side * top_side, 0);
   for (std::uint32_t z = 0; z < top_side; ++z)
