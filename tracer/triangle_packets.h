@@ -28,10 +28,9 @@ typedef std::int32_t vint __attribute__((vector_size(4 * kPacketLanes)));
 
 namespace packet {
 
-inline vfloat splat(float x) {  // a broadcast (0 + x would cost an add: it is not x for -0)
-  vfloat v;
-  for (int i = 0; i < kPacketLanes; ++i) v[i] = x;
-  return v;
+inline vfloat splat(float x) {  // a broadcast of lane 0 (0 + x would cost an add: it is not x for -0)
+  const vfloat v = {x};
+  return __builtin_shuffle(v, vint{});
 }
 inline vfloat abs(vfloat x) { return (vfloat)((vint)x & 0x7fffffff); }
 inline vint sign_bits(vfloat x) { return (vint)x & static_cast<std::int32_t>(0x80000000u); }
