@@ -342,8 +342,9 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     nodes_[path_block[depth_] + octant(code, depth_)] = ((first[c] + 1) << 3) | (counts[c] - 1u);
   }
 
-  // 5. The dense top: entries at level T for direct indexing (T = 0: the root block).
-  top_level_ = std::min(depth_ - 1, 6);
+  // 5. The dense top: entries at level T for direct indexing (T = 0: the root block). Three
+  // levels below it stay sparse; the table is capped at 8 MiB (T = 7).
+  top_level_ = std::clamp(depth_ - 3, std::min(depth_ - 1, 5), 7);
   const std::uint32_t top_side = 1u << top_level_;
   top_.assign(std::size_t{top_side} * top_side * top_side, 0);
   for (std::uint32_t z = 0; z < top_side; ++z)

@@ -12,7 +12,8 @@
 // Build: the cube is cut into 512 regions voxelized in parallel: per triangle a recursive SAT
 // descent from the smallest cell holding it, (cell, triangle) pairs sorted per region, then
 // clustered; regions concatenate in Morton order. O(pairs log pairs), deterministic for any
-// thread count. Query: one read of a dense table for the top T = min(D - 1, 6) levels, then
+// thread count. Query: one read of a dense table for the top T = clamp(D - 3, min(D-1, 5), 7)
+// levels (at most 8 MiB, 1 MiB at D = 9), then
 // D - T block reads.
 #pragma once
 #include <cstdint>
@@ -166,7 +167,7 @@ class VoxelOctree {
   float cube_side_ = 1.0f, voxel_side_ = 1.0f, inv_voxel_side_ = 1.0f;
   big_vector<std::uint32_t> nodes_;
   int top_level_ = 0;
-  std::vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = min(D - 1, 6): at most 1 MiB
+  std::vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = clamp(D - 3, min(D - 1, 5), 7): at most 8 MiB
   big_vector<vec3> normals_;         // unit average normal per voxel
   big_vector<vec3> surface_points_;  // cell centre projected onto the voxel's surface
 };
