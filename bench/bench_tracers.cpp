@@ -57,18 +57,30 @@ TestPairs tested_pairs(const KdWaldScalarTracer& kd, const std::vector<Ray>& ray
   return p;
 }
 
-// Replays the recorded pairs (with each ray's running closest hit) in cache-resident blocks (16384 pairs, about 1.3 MB of records and
-// rays), each block a few times, so the figure is the test's own cost, not memory bandwidth.
+// Replays the recorded pairs (with each ray's running closest hit) in cache-resident blocks
+// (16384 pairs, about 1.5 MB), each block a few times, so the figure is the test's own cost,
+// not memory bandwidth. Each pair's record, ray and "first test of this ray" flag sit together
+// in one array: a single stream, so no address aliasing between separate arrays (which made
+// the rates jump by 30% from run to run with the heap layout).
 template <class Test, bool kEarlyExit>
 double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, const TestPairs& pairs, std::size_t& hits,
                           std::size_t& tests) {
   constexpr std::size_t kBlock = 16384, kRepeats = 4;  // too long for the branch predictor to learn
   const std::size_t n = std::min<std::size_t>(pairs.prim.size(), 32 * kBlock);
-  std::vector<typename Test::Record> recs(n);
-  std::vector<Ray> ray_of(n);
+  struct Item {
+    typename Test::Record rec;
+    float o[3], d[3], tmin, tmax;
+    bool first;  // first test of its ray in a block: the running hit restarts
+  };
+  std::vector<Item> items(n);
   for (std::size_t i = 0; i < n; ++i) {
-    recs[i] = Test::make(scene.triangles[pairs.prim[i]], pairs.prim[i]);
-    ray_of[i] = rays[pairs.ray[i]];
+    const Ray& r = rays[pairs.ray[i]];
+    items[i] = Item{Test::make(scene.triangles[pairs.prim[i]], pairs.prim[i]),
+                    {r.origin.x, r.origin.y, r.origin.z},
+                    {r.dir.x, r.dir.y, r.dir.z},
+                    r.tmin,
+                    r.tmax,
+                    i % kBlock == 0 || pairs.ray[i] != pairs.ray[i - 1]};
   }
   hits = tests = 0;
   auto t0 = std::chrono::steady_clock::now();
@@ -77,11 +89,10 @@ double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, cons
     for (std::size_t rep = 0; rep < kRepeats; ++rep) {
       Hit h;  // carried along a ray's consecutive pairs, as in the traversal
       for (std::size_t i = b; i < e; ++i) {
-        const Ray& r = ray_of[i];
-        if (i == b || pairs.ray[i] != pairs.ray[i - 1]) h = Hit{r.tmax};
-        const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
-        if constexpr (kEarlyExit) hits += Test::intersect_early(recs[i], o, d, r.tmin, h);
-        else hits += Test::intersect(recs[i], o, d, r.tmin, h);
+        const Item& it = items[i];
+        if (it.first) h = Hit{it.tmax};
+        if constexpr (kEarlyExit) hits += Test::intersect_early(it.rec, it.o, it.d, it.tmin, h);
+        else hits += Test::intersect(it.rec, it.o, it.d, it.tmin, h);
       }
       tests += e - b;
     }

@@ -102,17 +102,19 @@ struct WaldTest {
     const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;  // origin relative to vertex A
     const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
     const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;  // t = t_num / denom
-    // Everything below is scaled by |denom| so the division waits for an accepted hit.
-    const float sign = std::copysign(1.0f, denom), scale = std::abs(denom);
-    const float t_scaled = t_num * sign;
-    const float hu = (du * denom + t_num * d[ku]) * sign;
-    const float hv = (dv * denom + t_num * d[kv]) * sign;
+    // Everything below is scaled by |denom| so the division waits for an accepted hit; the
+    // sign of denom is applied by flipping sign bits, not multiplying.
+    const std::uint32_t sign = sign_bit(denom);
+    const float scale = std::abs(denom);
+    const float t_scaled = flip_sign(t_num, sign);
+    const float hu = flip_sign(du * denom + t_num * d[ku], sign);
+    const float hv = flip_sign(dv * denom + t_num * d[kv], sign);
     const float beta = hu * r.b_nu + hv * r.b_nv;
     const float gamma = hu * r.c_nu + hv * r.c_nv;
     // Rounding bound of beta and gamma: the hit point relative to A cancels |du|, |dv|-sized
     // terms, so a ray from far away (relative to the triangle) needs a wider edge tolerance, or
     // it slips between two neighbours through their shared edge. Scaled like beta and gamma.
-    const float slack = scale * kEdgeSlack + scale * (std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
+    const float slack = scale * (kEdgeSlack + std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
     // One combined branch: measured faster inside the traversal than the thesis' early exit on
     // the t range (whose outcome is data-dependent and mispredicts); a parallel ray (scale 0)
     // fails the t comparisons.
