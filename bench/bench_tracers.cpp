@@ -106,28 +106,45 @@ int run_csv(const Options& opt) {
   std::vector<Ray> gather = gather_rays(scene, opt.gather, 7);
   std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles\n");
   const double tris = static_cast<double>(scene.triangles.size());
-  auto measure = [&](const std::string& name, const auto& tr) {
-    for (const char* kind : {"primary", "gather"}) {
-      const auto& rays = std::strcmp(kind, "primary") == 0 ? primary : gather;
-      trace_all(tr, rays, 1);  // warm caches and pages once
-      // 1 and 2 threads alternate over 3 rounds (this VM's speed drifts), best time each.
-      double best[3] = {kInf, kInf, kInf};
-      std::size_t hits = 0;
-      for (int round = 0; round < 3; ++round)
-        for (int threads : {1, 2}) best[threads] = std::min(best[threads], trace_all(tr, rays, threads, &hits));
-      for (int threads : {1, 2})
-        std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", name.c_str(), kind, threads, rays.size() / best[threads] * 1e-6,
-                    tr.build_seconds(), tr.memory_bytes() / tris, rays.size(), hits, scene.triangles.size());
-      std::fflush(stdout);
-    }
+  // All tracers built first (registered ones, then the scalar kd-trees: what packets buy), then
+  // timed in 3 rounds, each round every tracer, kind and thread count in turn, best of each:
+  // this VM's speed drifts over minutes, and interleaving keeps the ratios fair.
+  std::vector<std::string> names = tracer_names();
+  std::vector<AnyTracer> tracers;
+  for (const std::string& name : names) tracers.push_back(make_tracer(name, scene));
+  KdWaldScalarTracer wald_scalar(scene);
+  KdMtScalarTracer mt_scalar(scene);
+  names.push_back("kd_wald_scalar");
+  names.push_back("kd_mt_scalar");
+  auto with_any = [&](std::size_t t, auto&& f) {
+    if (t < tracers.size()) return with_tracer(tracers[t], f);
+    if (t == tracers.size()) return f(wald_scalar);
+    return f(mt_scalar);
   };
-  for (const std::string& name : tracer_names()) {
-    AnyTracer tracer = make_tracer(name, scene);
-    with_tracer(tracer, [&](const auto& tr) { measure(name, tr); });
-  }
-  // The same kd-trees with one scalar test per triangle instead of packets: what SIMD buys.
-  measure("kd_wald_scalar", KdWaldScalarTracer(scene));
-  measure("kd_mt_scalar", KdMtScalarTracer(scene));
+  const char* kinds[2] = {"primary", "gather"};
+  std::vector<double> best(names.size() * 2 * 3, kInf);  // [tracer][kind][threads]
+  std::vector<std::size_t> hits(names.size() * 2, 0);
+  for (std::size_t t = 0; t < names.size(); ++t)
+    with_any(t, [&](const auto& tr) { trace_all(tr, primary, 1), trace_all(tr, gather, 1); });  // warm pages once
+  for (int round = 0; round < 3; ++round)
+    for (std::size_t t = 0; t < names.size(); ++t)
+      for (int kind = 0; kind < 2; ++kind)
+        for (int threads : {1, 2})
+          with_any(t, [&](const auto& tr) {
+            double& b = best[(t * 2 + kind) * 3 + threads];
+            b = std::min(b, trace_all(tr, kind == 0 ? primary : gather, threads, &hits[t * 2 + kind]));
+          });
+  for (std::size_t t = 0; t < names.size(); ++t)
+    with_any(t, [&](const auto& tr) {
+      for (int kind = 0; kind < 2; ++kind) {
+        const auto& rays = kind == 0 ? primary : gather;
+        for (int threads : {1, 2})
+          std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", names[t].c_str(), kinds[kind], threads,
+                      rays.size() / best[(t * 2 + kind) * 3 + threads] * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris,
+                      rays.size(), hits[t * 2 + kind], scene.triangles.size());
+      }
+    });
+  std::fflush(stdout);
   // Triangle-test microbenchmark on the pairs traversal really tests.
   KdWaldScalarTracer kd(scene);
   TestPairs pairs = tested_pairs(kd, gather, 32 * 16384);
