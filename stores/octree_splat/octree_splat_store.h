@@ -7,10 +7,12 @@
 // or to the cell centre ("center", the paper as written). A query is one descent plus the voxel
 // list walk: the first voxel with dot(normal, query normal) > 0.7, else black.
 // Two pipelines: build() splats a photon list; prepare/splat/finish splat photons batch by
-// batch as they are traced (the paper's, no photon list). Splatting is parallel over octree
-// regions (each voxel owned by one region, photons in a fixed order): deterministic for any
-// thread count. Accumulation in double, stored as float.
-// Cost: splat O(D + voxels in the filter), query O(D); memory 24 B per voxel + 4 B per node.
+// batch as they are traced (the paper's, no photon list). Photons are radix-sorted by Morton
+// code; consecutive photons in one cell about a filter wide share one list of candidate voxels.
+// Splatting is parallel over octree regions (each voxel owned by one region, photons in a fixed
+// order): bit-identical for any thread count. Accumulation in double, stored as float.
+// Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
+// one table read + D - T block reads; memory 24 B per voxel + 4 B per node.
 #pragma once
 #include <array>
 #include <string>
