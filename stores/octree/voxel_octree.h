@@ -167,7 +167,7 @@ class VoxelOctree {
   float cube_side_ = 1.0f, voxel_side_ = 1.0f, inv_voxel_side_ = 1.0f;
   big_vector<std::uint32_t> nodes_;
   int top_level_ = 0;
-  std::vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = clamp(D - 3, min(D - 1, 5), 7): at most 8 MiB
+  big_vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = clamp(D - 3, min(D - 1, 5), 7): at most 8 MiB
   big_vector<vec3> normals_;         // unit average normal per voxel
   big_vector<vec3> surface_points_;  // cell centre projected onto the voxel's surface
 };
