@@ -92,8 +92,7 @@ Rgb KdToOctreeStore::irradiance(const vec3& x, const vec3& n) const {
   int depth = 0;
   std::uint32_t block = 0;
   for (int shift = octree_.depth() - 1; shift >= 0; --shift) {
-    const std::uint32_t octant = ((c[0] >> shift) & 1u) | (((c[1] >> shift) & 1u) << 1) | (((c[2] >> shift) & 1u) << 2);
-    const std::uint32_t slot = block + octant;
+    const std::uint32_t slot = block + VoxelOctree::octant_of(c, shift);
     const std::uint32_t v = nodes[slot];
     if (v == 0) break;
     path[depth++] = slot;

@@ -192,8 +192,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     for (std::size_t r = rb; r < re; ++r) {
       if (region_start[r] == region_start[r + 1]) continue;
       std::uint32_t rc[3] = {0, 0, 0};
-      for (int bit = 0; bit < region_level; ++bit)
-        for (int a = 0; a < 3; ++a) rc[a] |= static_cast<std::uint32_t>((r >> (3 * bit + a)) & 1u) << bit;
+      rc[0] = compact_bits(r), rc[1] = compact_bits(r >> 1), rc[2] = compact_bits(r >> 2);  // r is a Morton index
       pairs.clear();
       for (std::uint32_t k = region_start[r]; k < region_start[r + 1]; ++k) {
         const std::uint32_t tri = region_tris[k];
@@ -342,9 +341,9 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     nodes_[path_block[depth_] + octant(code, depth_)] = ((first[c] + 1) << 3) | (counts[c] - 1u);
   }
 
-  // 5. The dense top: entries at level T for direct indexing (T = 0: the root block). Three
-  // levels below it stay sparse; the table is capped at 8 MiB (T = 7).
-  top_level_ = std::clamp(depth_ - 3, std::min(depth_ - 1, 5), 7);
+  // 5. The dense top: the entries at level T for direct indexing. Three levels below it stay
+  // sparse; small trees are all table (T = D up to 5); the table is capped at 8 MiB (T = 7).
+  top_level_ = std::clamp(depth_ - 3, std::min(depth_, 5), 7);
   const std::uint32_t top_side = 1u << top_level_;
   top_.assign(std::size_t{top_side} * top_side * top_side, 0);
   for (std::uint32_t z = 0; z < top_side; ++z)

@@ -12,7 +12,7 @@
 // Build: the cube is cut into 512 regions voxelized in parallel: per triangle a recursive SAT
 // descent from the smallest cell holding it, (cell, triangle) pairs sorted per region, then
 // clustered; regions concatenate in Morton order. O(pairs log pairs), deterministic for any
-// thread count. Query: one read of a dense table for the top T = clamp(D - 3, min(D-1, 5), 7)
+// thread count. Query: one read of a dense table for the top T = clamp(D - 3, min(D, 5), 7)
 // levels (at most 8 MiB, 1 MiB at D = 9), then
 // D - T block reads.
 #pragma once
@@ -77,17 +77,16 @@ class VoxelOctree {
   std::uint32_t leaf_entry(const vec3& p) const {
     std::uint32_t c[3];
     if (!cell_of(p, c)) return 0;
-    std::uint32_t v = top_entry(c);  // a block index; 0 is empty except at T = 0 (the root block)
-    if (v == 0 && top_level_ > 0) return 0;
-    for (int shift = depth_ - top_level_ - 1; shift >= 0; --shift)
-      if ((v = nodes_[v + octant_of(c, shift)]) == 0) return 0;
+    std::uint32_t v = top_entry(c);
+    for (int shift = depth_ - top_level_ - 1; shift >= 0 && v != 0; --shift) v = nodes_[v + octant_of(c, shift)];
     return v;
   }
   static std::uint32_t octant_of(const std::uint32_t c[3], int shift) {
     return ((c[0] >> shift) & 1u) | (((c[1] >> shift) & 1u) << 1) | (((c[2] >> shift) & 1u) << 2);
   }
-  // The entry of leaf cell c's ancestor at level top_level(), by direct index: the top levels
-  // are a dense grid, so their descent is one lookup (a block index, 0 if empty).
+  // The entry of leaf cell c's ancestor at level top_level() (1 <= T <= D), by direct index: the
+  // top levels are a dense grid, so their descent is one lookup. Like any entry: 0 if empty,
+  // else a children block index (T < D) or the leaf's voxels (T = D).
   int top_level() const { return top_level_; }
   std::uint32_t top_entry(const std::uint32_t c[3]) const {
     const int s = depth_ - top_level_;
@@ -115,14 +114,13 @@ class VoxelOctree {
     if (common == depth_) --common;  // a single leaf: enumerate its parent's block
     std::uint32_t block = 0;
     int level = 1;
-    if (top_level_ > 0 && common >= top_level_) {  // the dense top table spares T reads
+    if (common >= top_level_) {  // the dense top table spares T reads
       if ((block = top_entry(lo)) == 0) return;
       level = top_level_ + 1;
     }
     for (; level <= common; ++level) {
       const int shift = depth_ - level;
-      const std::uint32_t octant = ((lo[0] >> shift) & 1u) | (((lo[1] >> shift) & 1u) << 1) | (((lo[2] >> shift) & 1u) << 2);
-      block = nodes_[block + octant];
+      block = nodes_[block + octant_of(lo, shift)];
       if (block == 0) return;
     }
     int sp = 0;
@@ -167,7 +165,7 @@ class VoxelOctree {
   float cube_side_ = 1.0f, voxel_side_ = 1.0f, inv_voxel_side_ = 1.0f;
   big_vector<std::uint32_t> nodes_;
   int top_level_ = 0;
-  big_vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = clamp(D - 3, min(D - 1, 5), 7): at most 8 MiB
+  big_vector<std::uint32_t> top_;  // (2^T)^3 entries at level T = clamp(D - 3, min(D, 5), 7): at most 8 MiB
   big_vector<vec3> normals_;         // unit average normal per voxel
   big_vector<vec3> surface_points_;  // cell centre projected onto the voxel's surface
 };

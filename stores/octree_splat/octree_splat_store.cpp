@@ -273,25 +273,24 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
     std::uint32_t cell[kGroup][3];
     std::uint32_t block[kGroup];
     bool live[kGroup];
-    const bool root_block = octree_.top_level() == 0;  // T = 0: entry 0 is the root block, not empty
+    // Prefetch what entry v points to: a children block, or at the leaf level its voxels.
+    auto prefetch = [&](std::uint32_t v, int levels_left) {
+      if (levels_left > 0) __builtin_prefetch(nodes + v);
+      else __builtin_prefetch(&cells_[VoxelOctree::first_voxel(v)]);
+    };
+    const int below_top = depth - octree_.top_level();
     for (std::size_t i = 0; i < m; ++i) {
       live[i] = octree_.cell_of(q[g + i].position, cell[i]);
       block[i] = live[i] ? octree_.top_entry(cell[i]) : 0u;
-      live[i] = live[i] && (block[i] != 0 || root_block);
-      if (live[i]) __builtin_prefetch(nodes + block[i]);
+      live[i] = block[i] != 0;
+      if (live[i]) prefetch(block[i], below_top);
     }
-    for (int shift = depth - octree_.top_level() - 1; shift >= 0; --shift) {
+    for (int shift = below_top - 1; shift >= 0; --shift) {
       for (std::size_t i = 0; i < m; ++i) {
         if (!live[i]) continue;
-        const std::uint32_t v = nodes[block[i] + VoxelOctree::octant_of(cell[i], shift)];
-        block[i] = v;
-        if (v == 0) {
-          live[i] = false;
-        } else if (shift > 0) {
-          __builtin_prefetch(nodes + v);
-        } else {
-          __builtin_prefetch(&cells_[VoxelOctree::first_voxel(v)]);
-        }
+        block[i] = nodes[block[i] + VoxelOctree::octant_of(cell[i], shift)];
+        live[i] = block[i] != 0;
+        if (live[i]) prefetch(block[i], shift);
       }
     }
     for (std::size_t i = 0; i < m; ++i) out[g + i] = lookup(live[i] ? block[i] : 0u, q[g + i].normal);
