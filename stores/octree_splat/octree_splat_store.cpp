@@ -54,13 +54,14 @@ void OctreeSplatStore::splat(const PhotonList& batch) {
   if (params_.sort_photons) {
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
     const int bits = 3 * octree_.depth();
+    auto code_of = [&](const Photon& p) {
+      std::uint32_t c[3] = {0, 0, 0};
+      octree_.cell_of(p.position, c);
+      return VoxelOctree::morton(c[0], c[1], c[2]);
+    };
     if (bits + 32 <= 64) {
       big_vector<std::uint64_t> keys(batch.size());
-      for (std::uint32_t i = 0; i < batch.size(); ++i) {
-        std::uint32_t c[3] = {0, 0, 0};
-        octree_.cell_of(batch[i].position, c);
-        keys[i] = (VoxelOctree::morton(c[0], c[1], c[2]) << 32) | i;
-      }
+      for (std::uint32_t i = 0; i < batch.size(); ++i) keys[i] = code_of(batch[i]) << 32 | i;
       radix_sort_bits(keys, 32, 32 + bits);
       // Gather in that order; the order is known ahead, so prefetch hides the random reads.
       constexpr std::size_t kAhead = 16;
@@ -70,11 +71,7 @@ void OctreeSplatStore::splat(const PhotonList& batch) {
       }
     } else {
       std::vector<std::pair<std::uint64_t, std::uint32_t>> wide(batch.size());
-      for (std::uint32_t i = 0; i < batch.size(); ++i) {
-        std::uint32_t c[3] = {0, 0, 0};
-        octree_.cell_of(batch[i].position, c);
-        wide[i] = {VoxelOctree::morton(c[0], c[1], c[2]), i};
-      }
+      for (std::uint32_t i = 0; i < batch.size(); ++i) wide[i] = {code_of(batch[i]), i};
       std::sort(wide.begin(), wide.end());
       for (std::size_t i = 0; i < wide.size(); ++i) copy(i, batch[wide[i].second]);
     }
@@ -92,8 +89,9 @@ namespace {
 struct SplatCandidates {
   std::vector<float> px, py, pz, nx, ny, nz;
   std::vector<std::uint32_t> cx, cy, cz, voxel;
-  mutable std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
-  mutable std::vector<float> d2;                // scratch of the per-photon scan
+  std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
+  std::vector<float> d2;                // scratch of the per-photon scan
+  std::vector<std::array<std::uint32_t, 6>> ranges;  // the group's photons' leaf ranges (lo, hi)
   std::size_t n = 0;
   std::size_t size() const { return n; }
   void clear() { n = 0; }
@@ -146,8 +144,8 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   while (group_shift < octree_.depth() && static_cast<float>(1u << group_shift) * octree_.voxel_side() < 2.0f * h_) ++group_shift;
   // One photon against its group's candidates: the paper's filter volume (the photon's leaf
   // range), its facing test and the biweight kernel, accumulated in double.
-  auto splat_one = [&](const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], const SplatCandidates& c,
-                       float* d2s, float h2, double inv_h2_, double norm_, std::size_t& splats) {
+  auto splat_one = [&](const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c,
+                       std::size_t& splats) {
     const std::size_t m = c.size();
     const float* __restrict px = c.px.data();
     const float* __restrict py = c.py.data();
@@ -158,7 +156,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
     const std::uint32_t* __restrict cx = c.cx.data();
     const std::uint32_t* __restrict cy = c.cy.data();
     const std::uint32_t* __restrict cz = c.cz.data();
-    float* __restrict out = d2s;
+    float* __restrict out = c.d2.data();
     const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
     const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
     const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
@@ -167,7 +165,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
       const float d2 = (dx * dx + dy * dy) + dz * dz;
       const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
       const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
-      out[j] = (facing > 0.0f) & inside & (d2 < h2) ? d2 : -1.0f;
+      out[j] = (facing > 0.0f) & inside & (d2 < h2_loose) ? d2 : -1.0f;
     }
     // Compact the accepted candidates without a branch, then splat them: the accept test's
     // outcome is data-dependent and would mispredict about once per candidate.
@@ -181,8 +179,8 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
     std::size_t accepted = 0;
     for (std::size_t i = 0; i < k; ++i) {
       const std::uint32_t j = hit[i];
-      const double t2 = static_cast<double>(out[j]) * inv_h2_;
-      const double w = t2 < 1.0 ? norm_ * (1.0 - t2) * (1.0 - t2) : 0.0;
+      const double t2 = static_cast<double>(out[j]) * inv_h2;
+      const double w = t2 < 1.0 ? norm * (1.0 - t2) * (1.0 - t2) : 0.0;
       cells_[c.voxel[j]].accum += power * w;
       accepted += t2 < 1.0;
     }
@@ -208,14 +206,16 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
         octree_.cell_of(photons[members[g]].position, gcell);
         std::uint32_t ulo[3] = {~0u, ~0u, ~0u}, uhi[3] = {0, 0, 0};
         std::uint32_t ge = g;
+        cand.ranges.clear();
         for (; ge < count[r + 1]; ++ge) {
           const SplatPhoton& p = photons[members[ge]];
           std::uint32_t c[3] = {0, 0, 0};
           octree_.cell_of(p.position, c);
           if (ge > g && ((c[0] ^ gcell[0]) | (c[1] ^ gcell[1]) | (c[2] ^ gcell[2])) >> group_shift) break;
-          std::uint32_t lo[3], hi[3];
-          if (!octree_.range_of(p.position, h_, lo, hi)) continue;  // never for a member
-          for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lo[a]), uhi[a] = std::max(uhi[a], hi[a]);
+          // A member's filter box meets the cube (it was assigned a region), so range_of holds.
+          std::array<std::uint32_t, 6>& lh = cand.ranges.emplace_back();
+          octree_.range_of(p.position, h_, lh.data(), lh.data() + 3);
+          for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lh[a]), uhi[a] = std::max(uhi[a], lh[3 + a]);
         }
         for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
         cand.clear();
@@ -224,12 +224,10 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
             cand.reserve_more(nv);
             for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
           });
-        for (; g < ge; ++g) {
-          const SplatPhoton& p = photons[members[g]];
-          std::uint32_t lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};  // empty unless in range
-          octree_.range_of(p.position, h_, lo, hi);
-          const bool any = splat_one(p, lo, hi, cand, cand.d2.data(), h2_loose, inv_h2, norm, region_splats);
-          if (any) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
+        for (std::uint32_t i = 0; g < ge; ++g, ++i) {
+          const std::uint32_t* lh = cand.ranges[i].data();
+          if (splat_one(photons[members[g]], lh, lh + 3, cand, region_splats))
+            std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
         }
       }
       splat_count[r] = region_splats;
