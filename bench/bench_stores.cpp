@@ -75,19 +75,15 @@ Workload make_workload(const Options& opt) {
   return w;
 }
 
-constexpr int kPasses = 1;  // query passes per round; the rounds repeat them
-
+// One pass over all points (the rounds repeat it).
 template <class S>
 double time_queries(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
-  double best = kInf;
-  for (int rep = 0; rep < kPasses; ++rep) {
-    Rgb sum(0.0f);
-    auto t0 = std::chrono::steady_clock::now();
-    for (const QueryPoint& p : q) sum += store.irradiance(p.position, p.normal);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    checksum = luminance(sum);
-  }
-  return best;
+  Rgb sum(0.0f);
+  auto t0 = std::chrono::steady_clock::now();
+  for (const QueryPoint& p : q) sum += store.irradiance(p.position, p.normal);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  checksum = luminance(sum);
+  return s;
 }
 
 // The gatherer's batching: consecutive recorded points in batches of one pixel sample's
@@ -95,20 +91,17 @@ double time_queries(const S& store, const std::vector<QueryPoint>& q, double& ch
 template <class S>
 double time_batched(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
   constexpr std::size_t kBatch = 16;
-  double best = kInf;
   Rgb out[kBatch];
-  for (int rep = 0; rep < kPasses; ++rep) {
-    Rgb sum(0.0f);
-    auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < q.size(); i += kBatch) {
-      const std::size_t n = std::min(kBatch, q.size() - i);
-      query_batch(store, q.data() + i, out, n);
-      for (std::size_t k = 0; k < n; ++k) sum += out[k];
-    }
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    checksum = luminance(sum);
+  Rgb sum(0.0f);
+  auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < q.size(); i += kBatch) {
+    const std::size_t n = std::min(kBatch, q.size() - i);
+    query_batch(store, q.data() + i, out, n);
+    for (std::size_t k = 0; k < n; ++k) sum += out[k];
   }
-  return best;
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  checksum = luminance(sum);
+  return s;
 }
 
 struct Run {
@@ -136,7 +129,7 @@ int run_voxelize(const Options& opt) {
   for (int depth = 8; depth <= 11; ++depth) {
     double best = kInf;
     VoxelizeStats st;
-    for (int rep = 0; rep < kPasses; ++rep) {
+    for (int rep = 0; rep < 3; ++rep) {
       VoxelOctree octree;
       st = octree.build(scene, VoxelizeParams{depth, false, opt.threads});
       best = std::min(best, st.seconds);

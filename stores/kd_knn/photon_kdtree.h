@@ -129,14 +129,8 @@ class PhotonKdTree {
     std::unique_ptr<Node[], void (*)(void*)> storage{nullptr, &std::free};
     std::size_t count = 0;
     void resize(std::size_t n) {
-      std::size_t bytes = ((n + 1) * sizeof(Node) + 63) / 64 * 64;
-      if (bytes >= HugePageAllocator<Node>::kHuge) {  // huge pages, as big_vector
-        bytes = (bytes + HugePageAllocator<Node>::kHuge - 1) / HugePageAllocator<Node>::kHuge * HugePageAllocator<Node>::kHuge;
-        storage.reset(static_cast<Node*>(std::aligned_alloc(HugePageAllocator<Node>::kHuge, bytes)));
-        if (storage) madvise(storage.get(), bytes, MADV_HUGEPAGE);
-      } else {
-        storage.reset(static_cast<Node*>(std::aligned_alloc(64, bytes)));
-      }
+      const std::size_t bytes = ((n + 1) * sizeof(Node) + 63) / 64 * 64;
+      storage.reset(static_cast<Node*>(bytes >= kHugePage ? allocate_huge(bytes) : std::aligned_alloc(64, bytes)));
       if (!storage) throw std::bad_alloc();
       count = n;
     }
