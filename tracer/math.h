@@ -28,6 +28,11 @@ inline constexpr float kEdgeSlack = 1e-6f;
 inline std::uint32_t sign_bit(float x) { return std::bit_cast<std::uint32_t>(x) & 0x80000000u; }
 inline float flip_sign(float x, std::uint32_t sign) { return std::bit_cast<float>(std::bit_cast<std::uint32_t>(x) ^ sign); }
 
+struct Hit;
+// The accepted hit of a triangle test whose distance and barycentrics are scaled by `scale`
+// (the division waits until a hit is accepted).
+inline bool take_hit(Hit& hit, float t_scaled, float u_scaled, float v_scaled, float scale, std::uint32_t prim);
+
 struct Ray {
   vec3 origin;
   vec3 dir;  // need not be normalized; t is in units of |dir|
@@ -41,6 +46,15 @@ struct Hit {
   float u = 0.0f, v = 0.0f;  // barycentrics of vertex 1 and vertex 2
   bool found() const { return prim != kNoPrim; }
 };
+
+inline bool take_hit(Hit& hit, float t_scaled, float u_scaled, float v_scaled, float scale, std::uint32_t prim) {
+  const float inv = 1.0f / scale;
+  hit.t = t_scaled * inv;
+  hit.u = u_scaled * inv;
+  hit.v = v_scaled * inv;
+  hit.prim = prim;
+  return true;
+}
 
 struct Aabb {
   vec3 lo{kInf};

@@ -22,7 +22,7 @@ struct MtTest {
   }
 
   // The paper's order: exit as soon as u, then v, then the distance fails. Same answers as
-  // intersect(); faster alone on a stream of tests, slower inside traversal (mispredictions).
+  // intersect(); kept for the microbenchmark, which times both forms (this one is slower).
   static bool intersect_early(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
     const vec3 dir(d[0], d[1], d[2]);
     const vec3 p = glm::cross(dir, r.e2);
@@ -39,12 +39,7 @@ struct MtTest {
     if (v < -slack_v || u + v > scale + slack_u + slack_v) return false;
     const float t = glm::dot(r.e2, q) * sign;
     if (!((t < hit.t * scale) & (t > tmin * scale))) return false;
-    const float inv = 1.0f / scale;
-    hit.t = t * inv;
-    hit.u = u * inv;
-    hit.v = v * inv;
-    hit.prim = r.prim;
-    return true;
+    return take_hit(hit, t, u, v, scale, r.prim);
   }
 
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
@@ -65,13 +60,7 @@ struct MtTest {
     const float slack_v = scale * kEdgeSlack + eps4 * glm::dot(glm::abs(dir), glm::abs(q));
     const bool accept = (t < hit.t * scale) & (t > tmin * scale) & (u >= -slack_u) & (v >= -slack_v) &
                         (u + v <= scale + slack_u + slack_v);
-    if (!accept) return false;
-    const float inv = 1.0f / scale;
-    hit.t = t * inv;
-    hit.u = u * inv;
-    hit.v = v * inv;
-    hit.prim = r.prim;
-    return true;
+    return accept && take_hit(hit, t, u, v, scale, r.prim);
   }
 };
 

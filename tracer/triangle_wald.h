@@ -69,64 +69,51 @@ struct WaldTest {
     return r;
   }
 
-  // The thesis' order: exit as soon as the distance, then beta, then gamma fails. Same answers as
-  // intersect(); faster alone on a stream of tests, slower inside traversal (mispredictions).
-  static bool intersect_early(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
-    static constexpr std::uint32_t next[5] = {0, 1, 2, 0, 1};
-    const std::uint32_t k = r.axis(), ku = next[k + 1], kv = next[k + 2];
-    const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;
-    const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
-    const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;
-    const float sign = std::copysign(1.0f, denom), scale = std::abs(denom);
-    const float t_scaled = t_num * sign;
-    if (!((t_scaled < hit.t * scale) & (t_scaled > tmin * scale))) return false;
-    const float slack = scale * kEdgeSlack + scale * (std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
-    const float hu = (du * denom + t_num * d[ku]) * sign;
-    const float hv = (dv * denom + t_num * d[kv]) * sign;
-    const float beta = hu * r.b_nu + hv * r.b_nv;
-    if (beta < -slack) return false;
-    const float gamma = hu * r.c_nu + hv * r.c_nv;
-    if (gamma < -slack || beta + gamma > scale + slack) return false;
-    const float inv = 1.0f / scale;
-    hit.t = t_scaled * inv;
-    hit.u = beta * inv;
-    hit.v = gamma * inv;
-    hit.prim = r.primitive();
-    return true;
-  }
-
   // Updates hit if this triangle is hit in (tmin, hit.t). o and d as arrays for indexed access.
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
+    const Projected p = project(r, o, d);
+    const float beta = p.hu * r.b_nu + p.hv * r.b_nv;
+    const float gamma = p.hu * r.c_nu + p.hv * r.c_nv;
+    // One combined branch: measured faster than the thesis' early exits, in traversal and in the
+    // microbenchmark (their outcome is data-dependent and mispredicts); a parallel ray (scale 0)
+    // fails the t comparisons.
+    const bool accept = (p.t_scaled < hit.t * p.scale) & (p.t_scaled > tmin * p.scale) & (beta >= -p.slack) &
+                        (gamma >= -p.slack) & (beta + gamma <= p.scale + p.slack);
+    return accept && take_hit(hit, p.t_scaled, beta, gamma, p.scale, r.primitive());
+  }
+
+  // The thesis' order: exit as soon as the distance, then beta, then gamma fails. Same answers
+  // as intersect(); kept for the microbenchmark, which times both forms.
+  static bool intersect_early(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
+    const Projected p = project(r, o, d);
+    if (!((p.t_scaled < hit.t * p.scale) & (p.t_scaled > tmin * p.scale))) return false;
+    const float beta = p.hu * r.b_nu + p.hv * r.b_nv;
+    if (beta < -p.slack) return false;
+    const float gamma = p.hu * r.c_nu + p.hv * r.c_nv;
+    if (gamma < -p.slack || beta + gamma > p.scale + p.slack) return false;
+    return take_hit(hit, p.t_scaled, beta, gamma, p.scale, r.primitive());
+  }
+
+ private:
+  // The ray against the triangle's plane, in its projection: distance and hit point relative to
+  // A, all scaled by |denom| (the sign of denom applied by flipping sign bits).
+  struct Projected {
+    float t_scaled, hu, hv, scale, slack;
+  };
+  static Projected project(const Record& r, const float* o, const float* d) {
     static constexpr std::uint32_t next[5] = {0, 1, 2, 0, 1};
     const std::uint32_t k = r.axis(), ku = next[k + 1], kv = next[k + 2];
     const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;  // origin relative to vertex A
     const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
     const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;  // t = t_num / denom
-    // Everything below is scaled by |denom| so the division waits for an accepted hit; the
-    // sign of denom is applied by flipping sign bits, not multiplying.
     const std::uint32_t sign = sign_bit(denom);
     const float scale = std::abs(denom);
-    const float t_scaled = flip_sign(t_num, sign);
-    const float hu = flip_sign(du * denom + t_num * d[ku], sign);
-    const float hv = flip_sign(dv * denom + t_num * d[kv], sign);
-    const float beta = hu * r.b_nu + hv * r.b_nv;
-    const float gamma = hu * r.c_nu + hv * r.c_nv;
     // Rounding bound of beta and gamma: the hit point relative to A cancels |du|, |dv|-sized
     // terms, so a ray from far away (relative to the triangle) needs a wider edge tolerance, or
     // it slips between two neighbours through their shared edge. Scaled like beta and gamma.
     const float slack = scale * (kEdgeSlack + std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
-    // One combined branch: measured faster inside the traversal than the thesis' early exit on
-    // the t range (whose outcome is data-dependent and mispredicts); a parallel ray (scale 0)
-    // fails the t comparisons.
-    const bool accept = (t_scaled < hit.t * scale) & (t_scaled > tmin * scale) & (beta >= -slack) &
-                        (gamma >= -slack) & (beta + gamma <= scale + slack);
-    if (!accept) return false;
-    const float inv = 1.0f / scale;
-    hit.t = t_scaled * inv;
-    hit.u = beta * inv;
-    hit.v = gamma * inv;
-    hit.prim = r.primitive();
-    return true;
+    return Projected{flip_sign(t_num, sign), flip_sign(du * denom + t_num * d[ku], sign),
+                     flip_sign(dv * denom + t_num * d[kv], sign), scale, slack};
   }
 };
 
