@@ -160,36 +160,42 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
 
   // 2. Per region: (cell, triangle) pairs by SAT descent, sorted; then the voxels of each cell,
   // normals clustered within 45 degrees in triangle order.
-  // Outputs go to one growing buffer per thread (huge pages: per-region vectors would fault in
-  // 4 KiB pages, which costs more than the voxelization on this kind of VM); each region
-  // records where its run lies.
-  struct ThreadOut {
+  // Outputs go to one growing buffer per chunk of regions (huge pages: per-region vectors would
+  // fault in 4 KiB pages, which costs more than the voxelization on this kind of VM). A chunk is
+  // a contiguous run of regions balanced by triangle references, one per thread, so the chunk
+  // buffers concatenate in region order by appending to the first.
+  struct ChunkOut {
     big_vector<std::uint64_t> cells;
     big_vector<std::uint8_t> counts;
     big_vector<vec3> normals, points;
+    std::size_t pairs = 0;
   };
-  struct RegionSpan {
-    int thread = 0;
-    std::size_t cell0 = 0, cells = 0, voxel0 = 0, voxels = 0, pairs = 0;
-  };
-  std::vector<ThreadOut> tout(threads);
-  std::vector<RegionSpan> spans(regions);
-  {  // sized from the estimate, so the buffers rarely regrow (each regrowth is fresh memory)
-    const std::size_t per_thread = static_cast<std::size_t>(1.25 * estimate / threads) + 1024;
+  std::vector<ChunkOut> chunk_out(threads);
+  std::vector<std::size_t> split(threads + 1, regions);
+  split[0] = 0;
+  for (int c = 1; c < threads; ++c)
+    split[c] = static_cast<std::size_t>(
+        std::lower_bound(region_start.begin(), region_start.end() - 1,
+                         static_cast<std::uint32_t>(std::uint64_t{region_start[regions]} * c / threads)) -
+        region_start.begin());
+  {  // sized from the estimate, so the buffers rarely regrow (each regrowth is fresh memory);
+     // the first takes everything in the end (reserved, untouched pages cost nothing)
     const std::size_t sides = params.two_sided ? 2 : 1;
-    for (ThreadOut& o : tout) {
-      o.cells.reserve(per_thread);
-      o.counts.reserve(per_thread);
-      o.normals.reserve(per_thread * sides);
-      o.points.reserve(per_thread * sides);
+    for (int c = 0; c < threads; ++c) {
+      const std::size_t n = static_cast<std::size_t>(1.25 * estimate / (c == 0 ? 1 : threads)) + 1024;
+      chunk_out[c].cells.reserve(n);
+      chunk_out[c].counts.reserve(n);
+      chunk_out[c].normals.reserve(n * sides);
+      chunk_out[c].points.reserve(n * sides);
     }
   }
   const float cos45 = std::cos(glm::radians(45.0f));
   std::vector<big_vector<Pair>> scratch(threads);
-  parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int tid) {
+  parallel_for(threads, threads, 1, [&](std::size_t cb, std::size_t ce, int tid) {
     big_vector<Pair>& pairs = scratch[tid];
     big_vector<std::uint64_t> keys;
-    for (std::size_t r = rb; r < re; ++r) {
+    for (std::size_t chunk = cb; chunk < ce; ++chunk)
+    for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r) {
       if (region_start[r] == region_start[r + 1]) continue;
       std::uint32_t rc[3] = {0, 0, 0};
       rc[0] = compact_bits(r), rc[1] = compact_bits(r >> 1), rc[2] = compact_bits(r >> 2);  // r is a Morton index
@@ -220,12 +226,8 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       } else {
         std::sort(pairs.begin(), pairs.end());
       }
-      ThreadOut& o = tout[tid];
-      RegionSpan& span = spans[r];
-      span.thread = tid;
-      span.pairs = pairs.size();
-      span.cell0 = o.cells.size();
-      span.voxel0 = o.normals.size();
+      ChunkOut& o = chunk_out[chunk];
+      o.pairs += pairs.size();
       CellVoxels cv;
       vec3 unit[kMaxVoxelsPerCell];
       for (std::size_t i = 0; i < pairs.size();) {
@@ -265,54 +267,30 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
           o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
         }
       }
-      span.cells = o.cells.size() - span.cell0;
-      span.voxels = o.normals.size() - span.voxel0;
     }
   });
   scratch.clear();
 
   // 3. Concatenate in region order, which is Morton order.
-  std::size_t cells = 0, voxels = 0, total = 0;
-  for (const RegionSpan& sp : spans) cells += sp.cells, voxels += sp.voxels, total += sp.pairs;
+  ChunkOut& all = chunk_out[0];
+  for (int c = 1; c < threads; ++c) {
+    ChunkOut& o = chunk_out[c];
+    all.cells.insert(all.cells.end(), o.cells.begin(), o.cells.end());
+    all.counts.insert(all.counts.end(), o.counts.begin(), o.counts.end());
+    all.normals.insert(all.normals.end(), o.normals.begin(), o.normals.end());
+    all.points.insert(all.points.end(), o.points.begin(), o.points.end());
+    all.pairs += o.pairs;
+    o = ChunkOut{};
+  }
+  const std::size_t cells = all.cells.size(), voxels = all.normals.size(), total = all.pairs;
   if (voxels >= (1u << 29) - 1) throw std::length_error("octree: too many voxels for 29-bit indices; lower the depth");
-  big_vector<std::uint64_t> cell_code;
-  big_vector<std::uint8_t> counts;
-  big_vector<std::uint32_t> first(cells);
-  std::vector<std::size_t> cell_off(regions + 1, 0), voxel_off(regions + 1, 0);
-  bool in_order = true;  // one buffer already holds every region in order (one thread): no copy
-  for (std::size_t r = 0; r < regions; ++r) {
-    cell_off[r + 1] = cell_off[r] + spans[r].cells;
-    voxel_off[r + 1] = voxel_off[r] + spans[r].voxels;
-    in_order = in_order && (spans[r].cells == 0 || (spans[r].thread == 0 && spans[r].cell0 == cell_off[r] &&
-                                                    spans[r].voxel0 == voxel_off[r]));
-  }
-  in_order = in_order && tout[0].cells.size() == cells;
-  if (in_order) {
-    cell_code = std::move(tout[0].cells);
-    counts = std::move(tout[0].counts);
-    normals_ = std::move(tout[0].normals);
-    surface_points_ = std::move(tout[0].points);
-  } else {
-    cell_code.resize(cells);
-    counts.resize(cells);
-    normals_.resize(voxels);
-    surface_points_.resize(voxels);
-  }
-  parallel_for(regions, threads, 1, [&](std::size_t rb, std::size_t re, int) {
-    for (std::size_t r = rb; r < re; ++r) {
-      const RegionSpan& sp = spans[r];
-      const ThreadOut& o = tout[sp.thread];
-      if (!in_order) {
-        std::copy_n(o.cells.begin() + sp.cell0, sp.cells, cell_code.begin() + cell_off[r]);
-        std::copy_n(o.counts.begin() + sp.cell0, sp.cells, counts.begin() + cell_off[r]);
-        std::copy_n(o.normals.begin() + sp.voxel0, sp.voxels, normals_.begin() + voxel_off[r]);
-        std::copy_n(o.points.begin() + sp.voxel0, sp.voxels, surface_points_.begin() + voxel_off[r]);
-      }
-      std::uint32_t v = static_cast<std::uint32_t>(voxel_off[r]);
-      for (std::size_t c = 0; c < sp.cells; ++c) first[cell_off[r] + c] = v, v += counts[cell_off[r] + c];
-    }
-  });
-  tout.clear();
+  big_vector<std::uint64_t> cell_code = std::move(all.cells);
+  big_vector<std::uint8_t> counts = std::move(all.counts);
+  normals_ = std::move(all.normals);
+  surface_points_ = std::move(all.points);
+  chunk_out.clear();
+  big_vector<std::uint32_t> first(cells);  // each cell's first voxel: the prefix sum of counts
+  for (std::size_t c = 0, v = 0; c < cells; v += counts[c], ++c) first[c] = static_cast<std::uint32_t>(v);
 
   // 4. Blocks of 8 siblings in depth-first pre-order, in one pass over the sorted cells: a
   // cell opens new nodes from the first level where its Morton code differs from the previous
