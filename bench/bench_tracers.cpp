@@ -107,7 +107,7 @@ int run_csv(const Options& opt) {
   std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles\n");
   const double tris = static_cast<double>(scene.triangles.size());
   // All tracers built first (registered ones, then the scalar kd-trees: what packets buy), then
-  // timed in 3 rounds, each round every tracer, kind and thread count in turn, best of each:
+  // timed in 5 rounds, each round every tracer, kind and thread count in turn, best of each:
   // this VM's speed drifts over minutes, and interleaving keeps the ratios fair.
   std::vector<std::string> names = tracer_names();
   std::vector<AnyTracer> tracers;
@@ -126,7 +126,7 @@ int run_csv(const Options& opt) {
   std::vector<std::size_t> hits(names.size() * 2, 0);
   for (std::size_t t = 0; t < names.size(); ++t)
     with_any(t, [&](const auto& tr) { trace_all(tr, primary, 1), trace_all(tr, gather, 1); });  // warm pages once
-  for (int round = 0; round < 3; ++round)
+  for (int round = 0; round < 5; ++round)
     for (std::size_t t = 0; t < names.size(); ++t)
       for (int kind = 0; kind < 2; ++kind)
         for (int threads : {1, 2})

@@ -4,7 +4,6 @@
 #include <glm/glm.hpp>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -23,10 +22,6 @@ inline constexpr std::uint32_t kNoPrim = 0xffffffffu;
 // both neighbours instead of slipping between two rounding errors (no escapes through closed
 // meshes); 1e-6 of a triangle is far below a pixel.
 inline constexpr float kEdgeSlack = 1e-6f;
-
-// x with its sign bit xor'ed with `sign` (0 or 0x80000000): a multiply by +-1 without one.
-inline std::uint32_t sign_bit(float x) { return std::bit_cast<std::uint32_t>(x) & 0x80000000u; }
-inline float flip_sign(float x, std::uint32_t sign) { return std::bit_cast<float>(std::bit_cast<std::uint32_t>(x) ^ sign); }
 
 struct Hit;
 // The accepted hit of a triangle test whose distance and barycentrics are scaled by `scale`

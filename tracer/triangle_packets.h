@@ -125,11 +125,11 @@ struct WaldPacketTest {
     const vfloat du = ou - r.a_u, dv = ov - r.a_v;
     const vfloat denom = dk + r.n_u * du_ + r.n_v * dv_;
     const vfloat t_num = (r.a_k - ok) - r.n_u * du - r.n_v * dv;
-    const vint sign = sign_bits(denom);
+    // Everything scaled by |denom|: the sign flipped once, on t (hu = du |denom| + t_scaled du_).
     const vfloat scale = abs(denom);
-    const vfloat t_scaled = flip(t_num, sign);
-    const vfloat hu = flip(du * denom + t_num * du_, sign);
-    const vfloat hv = flip(dv * denom + t_num * dv_, sign);
+    const vfloat t_scaled = flip(t_num, sign_bits(denom));
+    const vfloat hu = du * scale + t_scaled * du_;
+    const vfloat hv = dv * scale + t_scaled * dv_;
     const vfloat beta = hu * r.b_nu + hv * r.b_nv;
     const vfloat gamma = hu * r.c_nu + hv * r.c_nv;
     const vfloat slack = scale * kEdgeSlack + scale * (abs(du) * r.slack_u + abs(dv) * r.slack_v);

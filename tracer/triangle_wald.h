@@ -96,7 +96,7 @@ struct WaldTest {
 
  private:
   // The ray against the triangle's plane, in its projection: distance and hit point relative to
-  // A, all scaled by |denom| (the sign of denom applied by flipping sign bits).
+  // A, all scaled by |denom|.
   struct Projected {
     float t_scaled, hu, hv, scale, slack;
   };
@@ -106,14 +106,16 @@ struct WaldTest {
     const float du = o[ku] - r.a_u, dv = o[kv] - r.a_v;  // origin relative to vertex A
     const float denom = d[k] + r.n_u * d[ku] + r.n_v * d[kv];
     const float t_num = (r.a_k - o[k]) - r.n_u * du - r.n_v * dv;  // t = t_num / denom
-    const std::uint32_t sign = sign_bit(denom);
     const float scale = std::abs(denom);
+    // The sign of denom applied once, to t, by a multiply: flipping sign bits through integer
+    // registers cost 9 domain-crossing instructions and made the test 30% slower in this VM's
+    // slow phases. The hit point then follows from |denom|: hu = du |denom| + t_scaled d_u.
+    const float t_scaled = t_num * std::copysign(1.0f, denom);
     // Rounding bound of beta and gamma: the hit point relative to A cancels |du|, |dv|-sized
     // terms, so a ray from far away (relative to the triangle) needs a wider edge tolerance, or
     // it slips between two neighbours through their shared edge. Scaled like beta and gamma.
     const float slack = scale * (kEdgeSlack + std::abs(du) * r.slack_u + std::abs(dv) * r.slack_v);
-    return Projected{flip_sign(t_num, sign), flip_sign(du * denom + t_num * d[ku], sign),
-                     flip_sign(dv * denom + t_num * d[kv], sign), scale, slack};
+    return Projected{t_scaled, du * scale + t_scaled * d[ku], dv * scale + t_scaled * d[kv], scale, slack};
   }
 };
 
