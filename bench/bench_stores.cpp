@@ -25,12 +25,16 @@ using namespace octgi;
 
 namespace {
 
+// Gather rays per pixel sample when recording the query points, and so the batch size: the
+// experiments' final-gather configs use 64 (experiments/configs/final_gather.toml).
+constexpr int kGatherRays = 64;
+
 struct Options {
   std::string scene = std::string(OCTGI_SOURCE_DIR) + "/experiments/scenes/cornell_bunnies.toml";
   std::size_t emitted = 900000;
   int threads = 1;
   std::string tracer = "kd_wald";
-  int query_image = 96;  // final gather of query_image^2 pixels x 16 rays records the points
+  int query_image = 48;  // final gather of query_image^2 pixels x kGatherRays rays records the points
   bool csv = false;
   bool voxelize = false;
   std::string save_queries, load_queries;  // recorded gather hits to / from a file
@@ -65,7 +69,7 @@ Workload make_workload(const Options& opt) {
     none.build(w.scene, {}, KdKnnParams{});
     GatherParams gp;
     gp.width = gp.height = opt.query_image;
-    gp.gather_rays = 16;
+    gp.gather_rays = kGatherRays;
     gp.record_every = 1;
     gp.progress = false;
     if (!opt.load_queries.empty()) w.queries = read_query_points(opt.load_queries);
@@ -87,10 +91,10 @@ double time_queries(const S& store, const std::vector<QueryPoint>& q, double& ch
 }
 
 // The gatherer's batching: consecutive recorded points in batches of one pixel sample's
-// gather rays (16 here), through query_batch (lock-step where the store has it).
+// gather rays, through query_batch (the store's batch path where it has one).
 template <class S>
 double time_batched(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
-  constexpr std::size_t kBatch = 16;
+  constexpr std::size_t kBatch = kGatherRays;
   Rgb out[kBatch];
   Rgb sum(0.0f);
   auto t0 = std::chrono::steady_clock::now();
@@ -142,7 +146,11 @@ int run_voxelize(const Options& opt) {
 
 int run_csv(const Options& opt) {
   Workload w = make_workload(opt);
-  std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_batched,trace_s,build_s,"
+  // ns_per_query is the store's faster path: one query at a time, or the gatherer's batches
+  // through query_batch (both columns follow). Every store gets the same batches; a store
+  // without a batch path loops over them, which may be slower than its plain loop.
+  std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_single,ns_per_query_batched,"
+              "trace_s,build_s,"
               "memory_bytes,bytes_per_photon,threads,checksum,detail\n");
   // Rounds over all stores in turn (this VM's speed drifts by tens of percent over minutes),
   // keeping each store's best build and best query times; rows printed after the last round.
@@ -170,9 +178,9 @@ int run_csv(const Options& opt) {
     }
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const BuildStats& b = best[i].build;
-    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", selected[i].store.c_str(),
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", selected[i].store.c_str(),
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
-                1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
+                1e9 * std::min(best[i].single, best[i].batched) / w.queries.size(), 1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
                 opt.threads, best[i].checksum, b.detail.c_str());
   }

@@ -68,7 +68,8 @@ def main():
         pre = next((r for r in bench if r["store"] == "kd_precomputed"), None)
         for r in bench:
             if r["store"] == "octree_splat" and pre:
-                for col, label in (("ns_per_query", "single"), ("ns_per_query_batched", "batched (both stores batched)")):
+                for col, label in (("ns_per_query", "each store's faster path"), ("ns_per_query_single", "single"),
+                                   ("ns_per_query_batched", "batched (both stores batched)")):
                     a, b = float(pre[col]), float(r[col])
                     add(f"Query at recorded gather hits, kd_precomputed vs octree_splat {r['engine']}, {label}, 1 thread",
                         "> 10x", f"{a:.0f} ns vs {b:.0f} ns", f"{a / b:.1f}x", "bench/stores.csv")

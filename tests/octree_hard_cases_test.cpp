@@ -265,5 +265,43 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   }
 }
 
+
+// The batch path keeps many descents in flight and refills slots as queries finish; any batch
+// size, empty cells, points outside the cube and NaN must give exactly the single answers.
+TEST(OctreeHardCases, BatchQueriesAnswerExactlyLikeSingleQueriesForAnyBatchSize) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PhotonParams pp;
+  pp.emitted = 20000;
+  pp.progress = false;
+  auto photons = trace_photon_list(scene, tracer, pp);
+  std::vector<QueryPoint> q;
+  Pcg32 rng(5, 0);
+  auto coord = [&] { return rng.uniform() * 700.0f - 70.0f; };
+  for (std::size_t i = 0; i < photons.size(); i += 3) q.push_back({photons[i].position, photons[i].normal});
+  for (int i = 0; i < 2000; ++i) {  // mostly empty cells, some outside the cube
+    const float x = coord(), y = coord(), z = coord();
+    q.push_back({vec3(x, y, z), i % 2 ? vec3(0, 1, 0) : vec3(0, 0, -1)});
+  }
+  q.push_back({vec3(NAN, 0, 0), vec3(0, 1, 0)});
+  q.push_back({vec3(1e30f, 0, 0), vec3(0, 1, 0)});
+  for (std::size_t i = 0; i + 1 < q.size(); i += 97) std::swap(q[i], q[q.size() - 1 - i / 97]);  // mix them
+  for (int depth : {4, 8}) {  // top table is the whole tree at 4; three sparse levels below it at 8
+    OctreeSplatParams p;
+    p.depth = depth;
+    OctreeSplatStore s;
+    s.build(scene, photons, p);
+    std::vector<Rgb> single(q.size());
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < q.size(); ++i) lit += (single[i] = s.irradiance(q[i].position, q[i].normal)).r > 0.0f;
+    EXPECT_GT(lit, q.size() / 4);
+    for (std::size_t batch : {std::size_t{1}, std::size_t{7}, std::size_t{32}, std::size_t{33}, std::size_t{64}, q.size()}) {
+      std::vector<Rgb> out(q.size(), Rgb(-1.0f));
+      for (std::size_t i = 0; i < q.size(); i += batch) s.irradiance_batch(q.data() + i, out.data() + i, std::min(batch, q.size() - i));
+      for (std::size_t i = 0; i < q.size(); ++i) ASSERT_EQ(out[i], single[i]) << "depth " << depth << " batch " << batch << " query " << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace octgi

@@ -8,7 +8,7 @@
 // Pixels: spp stratified jittered samples, gather directions on a Fibonacci lattice with a
 // per-pixel Cranley-Patterson shift. Pixel p draws from stream (seed, p): deterministic for any
 // thread count. Threads take 16x16 tiles. The gather hits of a pixel sample go to the store as
-// one batch (query_batch: lock-step descents where the store offers them, a loop otherwise).
+// one batch (query_batch: overlapped descents where the store offers them, a loop otherwise).
 // Queries are counted exactly; their time is measured on every 16th batch (two clock reads,
 // clock overhead subtracted) and scaled, so timing does not slow the loop it measures.
 #pragma once

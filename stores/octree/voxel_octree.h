@@ -88,9 +88,10 @@ class VoxelOctree {
   // top levels are a dense grid, so their descent is one lookup. Like any entry: 0 if empty,
   // else a children block index (T < D) or the leaf's voxels (T = D).
   int top_level() const { return top_level_; }
-  std::uint32_t top_entry(const std::uint32_t c[3]) const {
+  std::uint32_t top_entry(const std::uint32_t c[3]) const { return *top_slot(c); }
+  const std::uint32_t* top_slot(const std::uint32_t c[3]) const {  // where top_entry reads (to prefetch)
     const int s = depth_ - top_level_;
-    return top_[((c[2] >> s) << (2 * top_level_)) | ((c[1] >> s) << top_level_) | (c[0] >> s)];
+    return &top_[((c[2] >> s) << (2 * top_level_)) | ((c[1] >> s) << top_level_) | (c[0] >> s)];
   }
   static std::uint32_t first_voxel(std::uint32_t entry) { return (entry >> 3) - 1; }
   static std::uint32_t voxel_run(std::uint32_t entry) { return (entry & 7u) + 1; }

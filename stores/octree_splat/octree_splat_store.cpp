@@ -262,36 +262,68 @@ BuildStats OctreeSplatStore::finish() {
   return s;
 }
 
+// Queries move through kSlots descents in flight, one memory step per visit (read the entry
+// prefetched on the previous visit, prefetch what it points to); a finished descent takes the
+// next query at once (Kocberber et al. 2015, "asynchronous memory access chaining"). Unlike 16
+// queries in lock step, the pipeline never drains between groups, so about kSlots misses stay
+// in flight.
 void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
-  constexpr std::size_t kGroup = 16;
+  constexpr int kSlots = 32;
   const std::uint32_t* nodes = octree_.nodes().data();
-  const int depth = octree_.depth();
-  for (std::size_t g = 0; g < n; g += kGroup) {
-    const std::size_t m = std::min(kGroup, n - g);
-    std::uint32_t cell[kGroup][3];
-    std::uint32_t block[kGroup];
-    bool live[kGroup];
-    // Prefetch what entry v points to: a children block, or at the leaf level its voxels.
-    auto prefetch = [&](std::uint32_t v, int levels_left) {
-      if (levels_left > 0) __builtin_prefetch(nodes + v);
-      else __builtin_prefetch(&cells_[VoxelOctree::first_voxel(v)]);
-    };
-    const int below_top = depth - octree_.top_level();
-    for (std::size_t i = 0; i < m; ++i) {
-      live[i] = octree_.cell_of(q[g + i].position, cell[i]);
-      block[i] = live[i] ? octree_.top_entry(cell[i]) : 0u;
-      live[i] = block[i] != 0;
-      if (live[i]) prefetch(block[i], below_top);
+  const int below_top = octree_.depth() - octree_.top_level();
+  struct Slot {
+    std::uint32_t cell[3];
+    std::uint32_t entry;
+    int left;  // levels below `entry` still to descend; -1: the top table is still to read
+    std::uint32_t query;
+  } slot[kSlots];
+  std::size_t next = 0;
+  // Loads the next query inside the cube into s (outside queries are black at once).
+  auto start = [&](Slot& s) {
+    for (; next < n; ++next) {
+      if (!octree_.cell_of(q[next].position, s.cell)) {
+        out[next] = Rgb(0.0f);
+        continue;
+      }
+      __builtin_prefetch(octree_.top_slot(s.cell));
+      s.left = -1;
+      s.query = static_cast<std::uint32_t>(next++);
+      return true;
     }
-    for (int shift = below_top - 1; shift >= 0; --shift) {
-      for (std::size_t i = 0; i < m; ++i) {
-        if (!live[i]) continue;
-        block[i] = nodes[block[i] + VoxelOctree::octant_of(cell[i], shift)];
-        live[i] = block[i] != 0;
-        if (live[i]) prefetch(block[i], shift);
+    return false;
+  };
+  int active = 0;
+  while (active < kSlots && start(slot[active])) ++active;
+  while (active > 0) {
+    for (int k = 0; k < active;) {
+      Slot& s = slot[k];
+      bool done = false;
+      if (s.left < 0) {
+        s.entry = *octree_.top_slot(s.cell);
+        s.left = below_top;
+      } else if (s.left > 0) {
+        --s.left;
+        s.entry = nodes[s.entry + VoxelOctree::octant_of(s.cell, s.left)];
+      } else {
+        out[s.query] = lookup(s.entry, q[s.query].normal);
+        done = true;
+      }
+      if (!done && s.entry == 0) {
+        out[s.query] = Rgb(0.0f);
+        done = true;
+      }
+      if (!done) {
+        if (s.left > 0) __builtin_prefetch(nodes + s.entry);
+        else __builtin_prefetch(&cells_[VoxelOctree::first_voxel(s.entry)]);
+      }
+      if (!done) {
+        ++k;
+      } else if (!start(s)) {
+        s = slot[--active];  // k now holds the last slot, visited next
+      } else {
+        ++k;
       }
     }
-    for (std::size_t i = 0; i < m; ++i) out[g + i] = lookup(live[i] ? block[i] : 0u, q[g + i].normal);
   }
 }
 

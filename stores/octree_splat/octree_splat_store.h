@@ -57,8 +57,8 @@ class OctreeSplatStore {
   BuildStats finish();
 
   Rgb irradiance(const vec3& x, const vec3& n) const { return lookup(octree_.leaf_entry(x), n); }
-  // Lock-step descents of 16 queries at a time with prefetching: 16 independent cache misses
-  // in flight per level instead of one.
+  // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
+  // the next query when it finishes: about 32 independent cache misses in flight instead of one.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
     return octree_.node_count() * 4 + (finished_ ? cells_.size() * sizeof(Cell) : 0);
