@@ -104,11 +104,14 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   // perimeter L covers about 2A/s^2 + 2L/s + 1 leaf cells of side s (the 2 covers tilted
   // planes); each cell costs about 160 bytes across build and store.
   double estimate = 0;
-  for (const Triangle& t : scene.triangles) {
+  std::vector<float> tri_cells(scene.triangles.size());  // per triangle, to balance the threads
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
     const double area = 0.5 * glm::length(glm::cross(dvec3(t.v1 - t.v0), dvec3(t.v2 - t.v0)));
     const double perim = glm::length(dvec3(t.v1 - t.v0)) + glm::length(dvec3(t.v2 - t.v1)) + glm::length(dvec3(t.v0 - t.v2));
     const double s = voxel_side_;
-    estimate += 2.0 * area / (s * s) + 2.0 * perim / s + 1.0;
+    tri_cells[i] = static_cast<float>(2.0 * area / (s * s) + 2.0 * perim / s + 1.0);
+    estimate += tri_cells[i];
   }
   const double budget = 0.6 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
   if (estimate * 160.0 > budget)
@@ -138,12 +141,21 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     return static_cast<std::size_t>(morton(x, y, z));
   };
   std::vector<std::uint32_t> region_start(regions + 1, 0);
-  for (const Triangle& t : scene.triangles) {
+  // Expected work per region: each triangle's cell estimate shared evenly among its regions
+  // (the work is cells, not triangles: a wall of two triangles outweighs a bunny).
+  std::vector<double> region_work(regions, 0.0);
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
     std::uint32_t lo[3], hi[3];
-    leaf_range(t, lo, hi);
+    leaf_range(scene.triangles[i], lo, hi);
+    const std::uint32_t nx = (hi[0] >> rshift) - (lo[0] >> rshift) + 1, ny = (hi[1] >> rshift) - (lo[1] >> rshift) + 1,
+                        nz = (hi[2] >> rshift) - (lo[2] >> rshift) + 1;
+    const double share = tri_cells[i] / (static_cast<double>(nx) * ny * nz);
     for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
       for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
-        for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) ++region_start[region_index(x, y, z) + 1];
+        for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) {
+          ++region_start[region_index(x, y, z) + 1];
+          region_work[region_index(x, y, z)] += share;
+        }
   }
   for (std::size_t r = 0; r < regions; ++r) region_start[r + 1] += region_start[r];
   big_vector<std::uint32_t> region_tris(region_start[regions]);
@@ -162,9 +174,9 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   // normals clustered within 45 degrees in triangle order.
   // Outputs go to one growing buffer per chunk of regions (huge pages: per-region vectors would
   // fault in 4 KiB pages, which costs more than the voxelization on this kind of VM). A chunk is
-  // a contiguous run of regions balanced by triangle references, one per thread, so the chunk
+  // a contiguous run of regions balanced by expected cells, one per thread, so the chunk
   // buffers concatenate in region order by appending to the first.
-  struct ChunkOut {
+  struct alignas(64) ChunkOut {  // own cache lines: the threads push_back to theirs constantly
     big_vector<std::uint64_t> cells;
     big_vector<std::uint8_t> counts;
     big_vector<vec3> normals, points;
@@ -173,11 +185,13 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   std::vector<ChunkOut> chunk_out(threads);
   std::vector<std::size_t> split(threads + 1, regions);
   split[0] = 0;
-  for (int c = 1; c < threads; ++c)
-    split[c] = static_cast<std::size_t>(
-        std::lower_bound(region_start.begin(), region_start.end() - 1,
-                         static_cast<std::uint32_t>(std::uint64_t{region_start[regions]} * c / threads)) -
-        region_start.begin());
+  {
+    double work = 0;
+    for (std::size_t r = 0, c = 1; r < regions && c < static_cast<std::size_t>(threads); ++r) {
+      work += region_work[r];
+      while (c < static_cast<std::size_t>(threads) && work >= estimate * static_cast<double>(c) / threads) split[c++] = r + 1;
+    }
+  }
   {  // sized from the estimate, so the buffers rarely regrow (each regrowth is fresh memory);
      // the first takes everything in the end (reserved, untouched pages cost nothing)
     const std::size_t sides = params.two_sided ? 2 : 1;
@@ -190,9 +204,8 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     }
   }
   const float cos45 = std::cos(glm::radians(45.0f));
-  std::vector<big_vector<Pair>> scratch(threads);
-  parallel_for(threads, threads, 1, [&](std::size_t cb, std::size_t ce, int tid) {
-    big_vector<Pair>& pairs = scratch[tid];
+  parallel_for(threads, threads, 1, [&](std::size_t cb, std::size_t ce, int) {
+    big_vector<Pair> pairs;  // on this thread's stack: vectors side by side would share a cache line
     big_vector<std::uint64_t> keys;
     for (std::size_t chunk = cb; chunk < ce; ++chunk)
     for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r) {
@@ -269,7 +282,6 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       }
     }
   });
-  scratch.clear();
 
   // 3. Concatenate in region order, which is Morton order.
   ChunkOut& all = chunk_out[0];
