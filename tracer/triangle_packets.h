@@ -91,8 +91,10 @@ Packet make(const std::vector<Triangle>& tris, const std::uint32_t* prims, int c
 
 struct alignas(64) WaldPacket {
   vfloat n_u, n_v, a_k, a_u, a_v, b_nu, b_nv, c_nu, c_nv;
-  vfloat slack_u, slack_v;  // rounding bound factors 4 eps (|b_nu| + |c_nu|) and (|b_nv| + |c_nv|)
-  vint k;  // projection axis per lane
+  // Rounding-bound factors 4 eps (|b_nu| + |c_nu|) and 4 eps (|b_nv| + |c_nv|), never negative, so
+  // their sign bits carry the lane's projection axis: slack_u's is k == 0, slack_v's k == 1 (a
+  // packet one cache line shorter than with a separate axis field).
+  vfloat slack_u, slack_v;
   std::uint32_t prim[kPacketLanes];
 };
 
@@ -107,8 +109,8 @@ struct WaldPacketTest {
       const WaldTriangle w = pad ? WaldTriangle{} : WaldTest::make(tri, prim);
       p.n_u[i] = w.n_u, p.n_v[i] = w.n_v, p.a_k[i] = pad ? kNaN : w.a_k, p.a_u[i] = w.a_u, p.a_v[i] = w.a_v;
       p.b_nu[i] = w.b_nu, p.b_nv[i] = w.b_nv, p.c_nu[i] = w.c_nu, p.c_nv[i] = w.c_nv;
-      p.slack_u[i] = w.slack_u, p.slack_v[i] = w.slack_v;
-      p.k[i] = static_cast<std::int32_t>(w.axis());
+      p.slack_u[i] = w.axis() == 0 ? -w.slack_u : w.slack_u;
+      p.slack_v[i] = w.axis() == 1 ? -w.slack_v : w.slack_v;
       p.prim[i] = prim;
     });
   }
@@ -117,7 +119,7 @@ struct WaldPacketTest {
     using namespace packet;
     // Lane k picks (k, u, v) = (0, 1, 2), (1, 2, 0) or (2, 0, 1): two blends per component
     // (measured as fast as one variable permute each).
-    const vint k0 = r.k == 0, k1 = r.k == 1;
+    const vint k0 = (vint)r.slack_u < 0, k1 = (vint)r.slack_v < 0;
     const vfloat o0 = splat(o[0]), o1 = splat(o[1]), o2 = splat(o[2]);
     const vfloat d0 = splat(d[0]), d1 = splat(d[1]), d2 = splat(d[2]);
     const vfloat ok = k0 ? o0 : (k1 ? o1 : o2), ou = k0 ? o1 : (k1 ? o2 : o0), ov = k0 ? o2 : (k1 ? o0 : o1);
@@ -132,7 +134,7 @@ struct WaldPacketTest {
     const vfloat hv = dv * scale + t_scaled * dv_;
     const vfloat beta = hu * r.b_nu + hv * r.b_nv;
     const vfloat gamma = hu * r.c_nu + hv * r.c_nv;
-    const vfloat slack = scale * kEdgeSlack + scale * (abs(du) * r.slack_u + abs(dv) * r.slack_v);
+    const vfloat slack = scale * kEdgeSlack + scale * (abs(du) * abs(r.slack_u) + abs(dv) * abs(r.slack_v));
     const vint accept = (t_scaled < hit.t * scale) & (t_scaled > tmin * scale) & (beta >= -slack) & (gamma >= -slack) &
                         (beta + gamma <= scale + slack);
     return take_nearest(accept, t_scaled, beta, gamma, scale, r.prim, hit);
