@@ -6,6 +6,8 @@ import csv
 import os
 import sys
 
+from octgi_results import depth_sweep_points
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -21,13 +23,6 @@ def rows(name):
         return None
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
-
-
-def detail(row, key):
-    for part in (row.get("detail") or "").split(";"):
-        if part.startswith(key + "="):
-            return float(part.split("=", 1)[1])
-    return None
 
 
 def save(fig, path):
@@ -67,8 +62,7 @@ def depth_sweep():
     data = rows("depth_sweep")
     if not data:
         return
-    pts = sorted((int(r["params"].split("depth=")[1].split(";")[0]), int(r["photons_stored"]) / detail(r, "splat_s"),
-                  float(r["ns_per_query"])) for r in data if detail(r, "splat_s"))
+    pts = [(d, rate, ns) for d, rate, _, ns in depth_sweep_points(data)]
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot([p[0] for p in pts], [p[1] / 1e6 for p in pts], "o-", label="splat rate, M photons/s")
     ax.plot([p[0] for p in pts], [1e3 / p[2] for p in pts], "s-", label="query rate, M queries/s")

@@ -6,6 +6,8 @@ import math
 import os
 import sys
 
+from octgi_results import depth_sweep_points, detail
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
 
@@ -16,13 +18,6 @@ def rows(rel):
         return None
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
-
-
-def detail(row, key):
-    for part in (row.get("detail") or "").split(";"):
-        if part.startswith(key + "="):
-            return float(part.split("=", 1)[1])
-    return None
 
 
 def f(x, digits=3):
@@ -100,8 +95,7 @@ def main():
 
     ds = rows("depth_sweep/runs.csv")
     if ds:
-        pts = sorted(((int(r["params"].split("depth=")[1].split(";")[0]), int(r["photons_stored"]) / detail(r, "splat_s"),
-                       detail(r, "voxelize_s"), float(r["ns_per_query"])) for r in ds if detail(r, "splat_s")))
+        pts = depth_sweep_points(ds)
         for (d0, s0, _, _), (d1, s1, _, _) in zip(pts, pts[1:]):
             add(f"Splat rate, depth {d0} -> {d1}", "halves (0.5x)", f"{s0 / 1e6:.2f} -> {s1 / 1e6:.2f} M photons/s",
                 f"{s1 / s0:.2f}x", "depth_sweep/runs.csv")

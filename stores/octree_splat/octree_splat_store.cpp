@@ -138,10 +138,22 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   // A loose float radius test first (vectorizable); the exact double test decides.
   const float h2_loose = h_ * h_ * (1.0f + 1e-5f);
   // Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
-  // the same cell 2^group_shift leaves wide. One octree enumeration then serves the whole
-  // group instead of one per photon; each photon scans the list with plain array loops.
+  // the same cell 2^g leaves wide. One octree enumeration then serves the whole group instead
+  // of one per photon; each photon scans the list with plain array loops. The g chosen
+  // minimizes the expected work per photon: a scan of about (2^g + 2h)^2 candidates (h in
+  // leaves, per surface the group cell crosses), plus its share of building that list, which
+  // costs kListCost scans per candidate and is shared by the group's rho 4^g photons (rho:
+  // this batch's photons per surface leaf). kListCost = 10 was measured (cornell_bunnies,
+  // depths 7-10, default and 8 mm filters: the model's g was the fastest of the g tried).
+  constexpr double kListCost = 10.0;
+  const double rho = static_cast<double>(n) / static_cast<double>(std::max<std::size_t>(1, octree_.voxel_count()));
+  const double filter_leaves = 2.0 * h_ / octree_.voxel_side();
+  auto work_per_photon = [&](int g) {
+    const double side = std::ldexp(1.0, g), reach = side + filter_leaves;
+    return reach * reach * (1.0 + kListCost / (rho * side * side));
+  };
   int group_shift = 0;
-  while (group_shift < octree_.depth() && static_cast<float>(1u << group_shift) * octree_.voxel_side() < 2.0f * h_) ++group_shift;
+  while (group_shift < octree_.depth() && work_per_photon(group_shift + 1) < work_per_photon(group_shift)) ++group_shift;
   // One photon against its group's candidates: the paper's filter volume (the photon's leaf
   // range), its facing test and the biweight kernel, accumulated in double.
   auto splat_one = [&](const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c,
