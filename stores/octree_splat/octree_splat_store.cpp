@@ -280,6 +280,10 @@ BuildStats OctreeSplatStore::finish() {
 // queries in lock step, the pipeline never drains between groups, so about kSlots misses stay
 // in flight.
 void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
+  if (n == 1) {  // nothing to overlap with (direct visualization): the plain descent
+    out[0] = irradiance(q[0].position, q[0].normal);
+    return;
+  }
   constexpr int kSlots = 32;
   const std::uint32_t* nodes = octree_.nodes().data();
   const int below_top = octree_.depth() - octree_.top_level();
