@@ -30,14 +30,18 @@ struct HugePageAllocator {
   template <class U>
   HugePageAllocator(const HugePageAllocator<U>&) {}
 
+  // Small requests honour over-aligned types (64-byte triangle packets) like std::allocator.
+  static constexpr bool kOverAligned = alignof(T) > __STDCPP_DEFAULT_NEW_ALIGNMENT__;
   T* allocate(std::size_t n) {
     const std::size_t bytes = n * sizeof(T);
-    if (bytes < kHuge) return static_cast<T*>(::operator new(bytes));
-    return static_cast<T*>(allocate_huge(bytes));
+    if (bytes >= kHuge) return static_cast<T*>(allocate_huge(bytes));
+    if constexpr (kOverAligned) return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
+    else return static_cast<T*>(::operator new(bytes));
   }
   void deallocate(T* p, std::size_t n) {
-    if (n * sizeof(T) < kHuge) ::operator delete(p);
-    else std::free(p);
+    if (n * sizeof(T) >= kHuge) std::free(p);
+    else if constexpr (kOverAligned) ::operator delete(p, std::align_val_t{alignof(T)});
+    else ::operator delete(p);
   }
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const { return true; }

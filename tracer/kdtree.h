@@ -11,6 +11,7 @@
 #include <chrono>
 #include <string_view>
 
+#include "tracer/huge_pages.h"
 #include "tracer/kdtree_build.h"
 #include "tracer/triangle_packets.h"
 
@@ -34,7 +35,7 @@ class KdTree {
     auto t0 = std::chrono::steady_clock::now();
     if (params.leaf_lanes == 0) params.leaf_lanes = kLanes;
     KdTopology topo = build_kdtree(scene.triangles, params);
-    nodes_ = std::move(topo.nodes);
+    nodes_.assign(topo.nodes.begin(), topo.nodes.end());
     bounds_ = topo.bounds;
     depth_ = topo.depth;
     if constexpr (kLanes == 1) {
@@ -89,7 +90,7 @@ class KdTree {
   std::size_t reference_count() const { return records_.size(); }
   std::size_t triangle_count() const { return triangle_count_; }
   int depth() const { return depth_; }
-  const std::vector<Record>& records() const { return records_; }
+  const big_vector<Record>& records() const { return records_; }
 
  private:
   struct Todo {
@@ -155,8 +156,10 @@ class KdTree {
     return hit.prim != kNoPrim;
   }
 
-  std::vector<KdNode> nodes_;
-  std::vector<Record> records_;
+  // Huge pages (as Embree uses on Linux): gather rays touch nodes and packets all over both
+  // arrays, and in 4 KiB pages nearly every packet would be a TLB miss.
+  big_vector<KdNode> nodes_;
+  big_vector<Record> records_;
   Aabb bounds_;
   int depth_ = 0;
   std::size_t triangle_count_ = 0;
