@@ -134,8 +134,11 @@ struct WaldPacketTest {
     const vfloat hv = dv * scale + t_scaled * dv_;
     const vfloat beta = hu * r.b_nu + hv * r.b_nv;
     const vfloat gamma = hu * r.c_nu + hv * r.c_nv;
-    const vfloat slack = scale * kEdgeSlack + scale * (abs(du) * abs(r.slack_u) + abs(dv) * abs(r.slack_v));
-    const vint accept = (t_scaled < hit.t * scale) & (t_scaled > tmin * scale) & (beta >= -slack) & (gamma >= -slack) &
+    // |du| |slack_u| = |du slack_u|: one abs per term (the slack factors' sign bits carry k).
+    const vfloat slack = scale * (kEdgeSlack + (abs(du * r.slack_u) + abs(dv * r.slack_v)));
+    // Both must clear -slack; a NaN in either fails the sum's test below.
+    const vfloat least = beta < gamma ? beta : gamma;
+    const vint accept = (t_scaled < hit.t * scale) & (t_scaled > tmin * scale) & (least >= -slack) &
                         (beta + gamma <= scale + slack);
     return take_nearest(accept, t_scaled, beta, gamma, scale, r.prim, hit);
   }
