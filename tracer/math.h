@@ -23,11 +23,6 @@ inline constexpr std::uint32_t kNoPrim = 0xffffffffu;
 // meshes); 1e-6 of a triangle is far below a pixel.
 inline constexpr float kEdgeSlack = 1e-6f;
 
-struct Hit;
-// The accepted hit of a triangle test whose distance and barycentrics are scaled by `scale`
-// (the division waits until a hit is accepted).
-inline bool take_hit(Hit& hit, float t_scaled, float u_scaled, float v_scaled, float scale, std::uint32_t prim);
-
 struct Ray {
   vec3 origin;
   vec3 dir;  // need not be normalized; t is in units of |dir|
@@ -42,6 +37,8 @@ struct Hit {
   bool found() const { return prim != kNoPrim; }
 };
 
+// The accepted hit of a triangle test whose distance and barycentrics are scaled by `scale`
+// (the division waits until a hit is accepted).
 inline bool take_hit(Hit& hit, float t_scaled, float u_scaled, float v_scaled, float scale, std::uint32_t prim) {
   const float inv = 1.0f / scale;
   hit.t = t_scaled * inv;

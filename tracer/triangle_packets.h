@@ -8,7 +8,8 @@
 // Unused lanes of a leaf's last packet hold NaN, which fails every comparison. A packet hit
 // takes the nearest accepted lane (the first on ties): the scalar loop's answer except for
 // exactly equal distances. The division waits for an accepted lane, as in the scalar tests.
-// Cost per packet: about 30 vector operations for Wald, 35 for Moller-Trumbore, one branch.
+// Cost per packet: about 50 vector operations for Wald (12 of them the per-lane axis blends),
+// 60 for Moller-Trumbore, one branch; packets of 12 and 10 cache lines (ids read on a hit only).
 #pragma once
 #include <cstring>
 #include <utility>

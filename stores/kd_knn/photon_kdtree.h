@@ -117,7 +117,6 @@ class PhotonKdTree {
     return best;
   }
 
-
  private:
   struct Node {
     float x, y, z;

@@ -1,7 +1,8 @@
-// Voxelization and breadth-first octree layout; see voxel_octree.h.
+// Voxelization and the octree's depth-first block layout; see voxel_octree.h.
 #include "stores/octree/voxel_octree.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <stdexcept>
 #include <unistd.h>
@@ -140,34 +141,34 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   auto region_index = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
     return static_cast<std::size_t>(morton(x, y, z));
   };
+  // Each triangle's leaf range, computed once: the region passes and the SAT descent use it.
+  std::vector<std::array<std::uint32_t, 6>> tri_range(scene.triangles.size());
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) leaf_range(scene.triangles[i], &tri_range[i][0], &tri_range[i][3]);
+  auto for_each_region_of = [&](std::size_t i, auto&& f) {
+    const std::array<std::uint32_t, 6>& lh = tri_range[i];
+    for (std::uint32_t z = lh[2] >> rshift; z <= lh[5] >> rshift; ++z)
+      for (std::uint32_t y = lh[1] >> rshift; y <= lh[4] >> rshift; ++y)
+        for (std::uint32_t x = lh[0] >> rshift; x <= lh[3] >> rshift; ++x) f(region_index(x, y, z));
+  };
   std::vector<std::uint32_t> region_start(regions + 1, 0);
   // Expected work per region: each triangle's cell estimate shared evenly among its regions
   // (the work is cells, not triangles: a wall of two triangles outweighs a bunny).
   std::vector<double> region_work(regions, 0.0);
   for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
-    std::uint32_t lo[3], hi[3];
-    leaf_range(scene.triangles[i], lo, hi);
-    const std::uint32_t nx = (hi[0] >> rshift) - (lo[0] >> rshift) + 1, ny = (hi[1] >> rshift) - (lo[1] >> rshift) + 1,
-                        nz = (hi[2] >> rshift) - (lo[2] >> rshift) + 1;
-    const double share = tri_cells[i] / (static_cast<double>(nx) * ny * nz);
-    for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
-      for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
-        for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) {
-          ++region_start[region_index(x, y, z) + 1];
-          region_work[region_index(x, y, z)] += share;
-        }
+    double touched = 1.0;
+    for (int a = 0; a < 3; ++a) touched *= static_cast<double>((tri_range[i][3 + a] >> rshift) - (tri_range[i][a] >> rshift) + 1);
+    const double share = tri_cells[i] / touched;
+    for_each_region_of(i, [&](std::size_t r) {
+      ++region_start[r + 1];
+      region_work[r] += share;
+    });
   }
   for (std::size_t r = 0; r < regions; ++r) region_start[r + 1] += region_start[r];
   big_vector<std::uint32_t> region_tris(region_start[regions]);
   {
     std::vector<std::uint32_t> fill(region_start.begin(), region_start.end() - 1);
-    for (std::uint32_t i = 0; i < scene.triangles.size(); ++i) {
-      std::uint32_t lo[3], hi[3];
-      leaf_range(scene.triangles[i], lo, hi);
-      for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
-        for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
-          for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) region_tris[fill[region_index(x, y, z)]++] = i;
-    }
+    for (std::uint32_t i = 0; i < scene.triangles.size(); ++i)
+      for_each_region_of(i, [&](std::size_t r) { region_tris[fill[r]++] = i; });
   }
 
   // 2. Per region: (cell, triangle) pairs by SAT descent, sorted; then the voxels of each cell,
@@ -215,8 +216,8 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       pairs.clear();
       for (std::uint32_t k = region_start[r]; k < region_start[r + 1]; ++k) {
         const std::uint32_t tri = region_tris[k];
-        std::uint32_t lo[3], hi[3];
-        leaf_range(scene.triangles[tri], lo, hi);
+        std::uint32_t lo[3] = {tri_range[tri][0], tri_range[tri][1], tri_range[tri][2]};
+        std::uint32_t hi[3] = {tri_range[tri][3], tri_range[tri][4], tri_range[tri][5]};
         for (int a = 0; a < 3; ++a) {  // clip to the region
           lo[a] = std::max(lo[a], rc[a] << rshift);
           hi[a] = std::min(hi[a], ((rc[a] + 1) << rshift) - 1);

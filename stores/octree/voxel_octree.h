@@ -13,8 +13,7 @@
 // descent from the smallest cell holding it, (cell, triangle) pairs sorted per region, then
 // clustered; regions concatenate in Morton order. O(pairs log pairs), deterministic for any
 // thread count. Query: one read of a dense table for the top T = clamp(D - 3, min(D, 5), 7)
-// levels (at most 8 MiB, 1 MiB at D = 9), then
-// D - T block reads.
+// levels (at most 8 MiB, 1 MiB at D = 9), then D - T block reads.
 #pragma once
 #include <cstdint>
 #include <vector>

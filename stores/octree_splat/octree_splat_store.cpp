@@ -332,13 +332,8 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
         if (s.left > 0) __builtin_prefetch(nodes + s.entry);
         else __builtin_prefetch(&cells_[VoxelOctree::first_voxel(s.entry)]);
       }
-      if (!done) {
-        ++k;
-      } else if (!start(s)) {
-        s = slot[--active];  // k now holds the last slot, visited next
-      } else {
-        ++k;
-      }
+      if (done && !start(s)) s = slot[--active];  // k now holds the last slot, visited next
+      else ++k;
     }
   }
 }
