@@ -60,7 +60,10 @@ class KdTree {
     triangle_count_ = scene.triangles.size();
   }
 
-  Hit intersect(const Ray& ray) const {
+  // Not inlined (nor occluded): each tracer's traversal is then one function whose code layout
+  // does not depend on its caller. Inlined into a benchmark loop, the kd_wald / kd_mt ratio
+  // moved by 5-10% with the order of the two calls in the source.
+  [[gnu::noinline]] Hit intersect(const Ray& ray) const {
     Hit hit;
     hit.t = ray.tmax;
     traverse<false>(ray, hit);
@@ -68,7 +71,7 @@ class KdTree {
     return hit;
   }
 
-  bool occluded(const Ray& ray) const {
+  [[gnu::noinline]] bool occluded(const Ray& ray) const {
     Hit hit;
     hit.t = ray.tmax;
     return traverse<true>(ray, hit);

@@ -1,6 +1,6 @@
 // Triangle packets: the triangles of one kd-tree leaf tested kPacketLanes at a time with one
 // ray, in structure-of-arrays records (GCC vector extensions, so the compiler emits AVX-512,
-// AVX2 or SSE for whatever -march allows; no intrinsics). Two flavours, the same arithmetic as
+// AVX2 or SSE for whatever -march allows; one intrinsic, below). Two flavours, the same arithmetic as
 // their scalar tests lane by lane:
 //   WaldPacketTest: Wald's projection test (triangle_wald.h). Each lane has its own projection
 //     axis k, so the ray's k, u, v components are picked per lane with two blends each.
@@ -8,11 +8,18 @@
 // Unused lanes of a leaf's last packet hold NaN, which fails every comparison. A packet hit
 // takes the nearest accepted lane (the first on ties): the scalar loop's answer except for
 // exactly equal distances. The division waits for an accepted lane, as in the scalar tests.
+// A packet's accepted lanes become a scalar bit mask in one instruction where the ISA has one
+// (AVX-512 vpcmpd into a mask register, AVX vmovmskps; the vector extensions have no such
+// operation): the "any lane?" branch then waits for the compare alone, not for a four-level
+// shuffle reduction (+3-4% rays/s for both tests).
 // Cost per packet: about 50 vector operations for Wald (12 of them the per-lane axis blends),
 // 60 for Moller-Trumbore, one branch; packets of 12 and 10 cache lines (ids read on a hit only).
 #pragma once
 #include <cstring>
 #include <utility>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 #include "tracer/triangle_mt.h"
 #include "tracer/triangle_wald.h"
@@ -52,21 +59,27 @@ V butterfly(V x, Op op) {
     return butterfly<S / 2>(op(x, __builtin_shuffle(x, idx)), op);
   }
 }
-inline bool any(vint m) {
-  return butterfly(m, [](vint a, vint b) { return a | b; })[0] != 0;
+// Bit i set where lane i of the comparison mask m is true (all ones).
+inline unsigned lane_mask(vint m) {
+#if defined(__AVX512F__)
+  return static_cast<unsigned>(_mm512_cmplt_epi32_mask((__m512i)m, _mm512_setzero_si512()));
+#elif defined(__AVX__)
+  return static_cast<unsigned>(_mm256_movemask_ps((__m256)m));
+#else
+  constexpr vint bit = lane_bits(Lanes{});
+  return static_cast<unsigned>(butterfly(m & bit, [](vint a, vint b) { return a | b; })[0]);
+#endif
 }
 // Nearest accepted lane of t (the first of equal minima), without a per-lane branch.
 inline int nearest(vint accept, vfloat t) {
   const vfloat m = accept ? t : splat(kInf);
   const vfloat lo = butterfly(m, [](vfloat a, vfloat b) { return a < b ? a : b; });
-  constexpr vint bit = lane_bits(Lanes{});
-  const vint bits = butterfly(((m == lo) & accept) & bit, [](vint a, vint b) { return a | b; });
-  return __builtin_ctz(static_cast<unsigned>(bits[0]));
+  return __builtin_ctz(lane_mask((m == lo) & accept));
 }
 
 // The hit update shared by both tests: distance and barycentrics were scaled by |denominator|.
 inline bool take_nearest(vint accept, vfloat t, vfloat u, vfloat v, vfloat scale, const std::uint32_t* prim, Hit& hit) {
-  if (!any(accept)) return false;
+  if (lane_mask(accept) == 0) return false;
   const vfloat inv = 1.0f / scale;
   const int j = nearest(accept, t * inv);
   hit.t = t[j] * inv[j];
