@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <string>
 
+#include "experiments/lib/provenance.h"
 #include "experiments/lib/query_points.h"
 #include "experiments/lib/store_table.h"
 #include "tracer/gather.h"
@@ -42,6 +43,13 @@ struct Options {
   int rounds = 3;                          // builds and query passes per store, interleaved; best kept
 };
 
+constexpr std::uint64_t kPhotonSeed = 1;
+
+// Provenance on every row: the source commit, the scene file and the photon seed.
+std::string stamp(const Options& opt) {
+  return source_commit() + "," + opt.scene.substr(opt.scene.find_last_of('/') + 1) + "," + std::to_string(kPhotonSeed);
+}
+
 struct Workload {
   Scene scene;
   PhotonList photons;
@@ -56,7 +64,7 @@ Workload make_workload(const Options& opt) {
   with_tracer(tracer, [&](const auto& tr) {
     PhotonParams pp;
     pp.emitted = opt.emitted;
-    pp.seed = 1;
+    pp.seed = kPhotonSeed;
     pp.threads = opt.threads;
     // The trace is timed over `rounds` repetitions (identical photons each time), best kept:
     // it is part of every store's photon phase, so its noise would enter every ratio.
@@ -129,7 +137,7 @@ std::vector<Run> runs(int threads) {
 // --voxelize: voxelization time of the scene at depths 8..11 on opt.threads threads (best of 3).
 int run_voxelize(const Options& opt) {
   Scene scene = load_scene(opt.scene);
-  std::printf("voxelize_s,triangles,depth,voxels,threads\n");
+  std::printf("voxelize_s,triangles,depth,voxels,threads,commit,scene,seed\n");
   for (int depth = 8; depth <= 11; ++depth) {
     double best = kInf;
     VoxelizeStats st;
@@ -138,7 +146,7 @@ int run_voxelize(const Options& opt) {
       st = octree.build(scene, VoxelizeParams{depth, false, opt.threads});
       best = std::min(best, st.seconds);
     }
-    std::printf("%.4f,%zu,%d,%zu,%d\n", best, st.triangles, depth, st.voxels, opt.threads);
+    std::printf("%.4f,%zu,%d,%zu,%d,%s\n", best, st.triangles, depth, st.voxels, opt.threads, stamp(opt).c_str());
     std::fflush(stdout);
   }
   return 0;
@@ -151,7 +159,7 @@ int run_csv(const Options& opt) {
   // without a batch path loops over them, which may be slower than its plain loop.
   std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_single,ns_per_query_batched,"
               "trace_s,build_s,"
-              "memory_bytes,bytes_per_photon,threads,checksum,detail\n");
+              "memory_bytes,bytes_per_photon,threads,checksum,detail,commit,scene,seed\n");
   // Rounds over all stores in turn (this VM's speed drifts by tens of percent over minutes),
   // keeping each store's best build and best query times; rows printed after the last round.
   struct Best {
@@ -178,11 +186,11 @@ int run_csv(const Options& opt) {
     }
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const BuildStats& b = best[i].build;
-    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s\n", selected[i].store.c_str(),
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s,%s\n", selected[i].store.c_str(),
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
                 1e9 * std::min(best[i].single, best[i].batched) / w.queries.size(), 1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
-                opt.threads, best[i].checksum, b.detail.c_str());
+                opt.threads, best[i].checksum, b.detail.c_str(), stamp(opt).c_str());
   }
   return 0;
 }

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <string>
 
+#include "experiments/lib/provenance.h"
 #include "experiments/lib/ray_sets.h"
 #include "tracer/parallel.h"
 #include "tracer/tracer.h"
@@ -20,6 +21,8 @@
 using namespace octgi;
 
 namespace {
+
+constexpr std::uint64_t kGatherSeed = 7;
 
 struct Options {
   std::string scene = std::string(OCTGI_SOURCE_DIR) + "/experiments/scenes/cornell_bunnies.toml";
@@ -103,8 +106,11 @@ double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, cons
 int run_csv(const Options& opt) {
   Scene scene = load_scene(opt.scene);
   std::vector<Ray> primary = primary_rays(scene, opt.primary_w, opt.primary_h);
-  std::vector<Ray> gather = gather_rays(scene, opt.gather, 7);
-  std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles\n");
+  std::vector<Ray> gather = gather_rays(scene, opt.gather, kGatherSeed);
+  // Provenance on every row: the source commit, the scene file and the gather rays' seed.
+  const std::string stamp = source_commit() + "," + opt.scene.substr(opt.scene.find_last_of('/') + 1) + "," +
+                            std::to_string(kGatherSeed);
+  std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles,commit,scene,seed\n");
   const double tris = static_cast<double>(scene.triangles.size());
   // All tracers built first (registered ones, then the scalar kd-trees: what packets buy), then
   // timed in 5 rounds, each round every tracer, kind and thread count in turn, best of each:
@@ -139,9 +145,9 @@ int run_csv(const Options& opt) {
       for (int kind = 0; kind < 2; ++kind) {
         const auto& rays = kind == 0 ? primary : gather;
         for (int threads : {1, 2})
-          std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu\n", names[t].c_str(), kinds[kind], threads,
+          std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu,%s\n", names[t].c_str(), kinds[kind], threads,
                       rays.size() / best[(t * 2 + kind) * 3 + threads] * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris,
-                      rays.size(), hits[t * 2 + kind], scene.triangles.size());
+                      rays.size(), hits[t * 2 + kind], scene.triangles.size(), stamp.c_str());
       }
     });
   std::fflush(stdout);
@@ -158,8 +164,8 @@ int run_csv(const Options& opt) {
   };
   auto row = [&](const char* test, const Form& a, const Form& b) {
     const Form& f = a.seconds <= b.seconds ? a : b;
-    std::printf("%s,triangle_test,1,%.4f,0,0,%zu,%zu,%zu\n", test, f.tests / f.seconds * 1e-6, f.tests, f.hits,
-                scene.triangles.size());
+    std::printf("%s,triangle_test,1,%.4f,0,0,%zu,%zu,%zu,%s\n", test, f.tests / f.seconds * 1e-6, f.tests, f.hits,
+                scene.triangles.size(), stamp.c_str());
     std::fprintf(stderr, "%s: combined branch %.1f M/s, early exit %.1f M/s\n", test, a.tests / a.seconds * 1e-6,
                  b.tests / b.seconds * 1e-6);
   };
@@ -185,7 +191,7 @@ struct Fixture {
       Fixture x;
       x.scene = load_scene(opt.scene);
       x.primary = primary_rays(x.scene, opt.primary_w, opt.primary_h);
-      x.gather = gather_rays(x.scene, opt.gather, 7);
+      x.gather = gather_rays(x.scene, opt.gather, kGatherSeed);
       for (const auto& n : tracer_names()) x.tracers.push_back(make_tracer(n, x.scene));
       return x;
     }();
