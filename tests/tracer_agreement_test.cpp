@@ -4,6 +4,7 @@
 #include "experiments/lib/ray_sets.h"
 #include "tests/test_util.h"
 #include "tracer/parallel.h"
+#include "tracer/rng.h"
 #include "tracer/tracer.h"
 
 namespace octgi {
@@ -130,6 +131,18 @@ TEST_F(TracerAgreement, PacketLeavesGiveTheScalarTestsHits) {
     if (a.found() && a.prim == b.prim) bary_off += std::abs(a.u - b.u) > 1e-4f || std::abs(a.v - b.v) > 1e-4f;
   }
   EXPECT_EQ(bary_off, 0u);
+}
+
+// The packet hit path reads accepted lanes as a bit mask (one instruction on AVX-512 and AVX):
+// bit i must be lane i, for every pattern, including all lanes and none.
+TEST(TrianglePackets, LaneMaskHasBitIForTrueLaneI) {
+  Pcg32 rng(5, 0);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const unsigned pattern = trial == 0 ? 0u : trial == 1 ? (1u << kPacketLanes) - 1 : rng.next_u32() & ((1u << kPacketLanes) - 1);
+    vint m{};
+    for (int i = 0; i < kPacketLanes; ++i) m[i] = (pattern >> i & 1u) ? -1 : 0;
+    ASSERT_EQ(packet::lane_mask(m), pattern) << trial;
+  }
 }
 
 }  // namespace
