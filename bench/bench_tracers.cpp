@@ -215,15 +215,24 @@ int main(int argc, char** argv) {
   try {
     if (opt.csv) return run_csv(opt);
     for (std::size_t t = 0; t < tracer_names().size(); ++t)
-      for (int kind = 0; kind < 2; ++kind) {
-        std::string label = tracer_names()[t] + (kind == 0 ? "/primary" : "/gather");
-        benchmark::RegisterBenchmark(label.c_str(), [t, kind, opt](benchmark::State& st) {
-          Fixture& f = Fixture::get(opt);
-          const auto& rays = kind == 0 ? f.primary : f.gather;
-          for (auto _ : st) benchmark::DoNotOptimize(with_tracer(f.tracers[t], [&](const auto& tr) { return trace_all(tr, rays, 1); }));
-          st.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays.size()) * st.iterations(), benchmark::Counter::kIsRate);
-        })->Unit(benchmark::kMillisecond)->UseRealTime();
-      }
+      for (int kind = 0; kind < 2; ++kind)
+        for (int threads : {1, 2}) {
+          std::string label = tracer_names()[t] + (kind == 0 ? "/primary/" : "/gather/") + std::to_string(threads) + "t";
+          benchmark::RegisterBenchmark(label.c_str(), [t, kind, threads, opt](benchmark::State& st) {
+            Fixture& f = Fixture::get(opt);
+            const auto& rays = kind == 0 ? f.primary : f.gather;
+            double build_s = 0, bytes = 0;
+            for (auto _ : st)
+              benchmark::DoNotOptimize(with_tracer(f.tracers[t], [&](const auto& tr) {
+                build_s = tr.build_seconds();
+                bytes = static_cast<double>(tr.memory_bytes());
+                return trace_all(tr, rays, threads);
+              }));
+            st.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays.size()) * st.iterations(), benchmark::Counter::kIsRate);
+            st.counters["build_s"] = build_s;
+            st.counters["bytes/tri"] = bytes / static_cast<double>(f.scene.triangles.size());
+          })->Unit(benchmark::kMillisecond)->UseRealTime();
+        }
     int n = static_cast<int>(rest.size());
     benchmark::Initialize(&n, rest.data());
     benchmark::RunSpecifiedBenchmarks();
