@@ -58,7 +58,35 @@ def main():
     else:
         missing("Figure 1 photon phase and visualization", "182.7 s vs 59.5 s; 5.2 s vs 1.54 s", "figure1/runs.csv")
 
+    # The thesis: gather rays are fast, so the query must be too. Rays from bench/tracers.csv, the
+    # query at recorded gather hits from bench/stores.csv (both on cornell_bunnies, 1 thread).
+    tr = rows("bench/tracers.csv")
     bench = rows("bench/stores.csv")
+    if tr:
+        rate = {(r["tracer"], r["ray_kind"], r["threads"]): float(r["mrays_per_s"]) for r in tr}
+        w, m, e = (rate.get((t, "gather", "1")) for t in ("kd_wald", "kd_mt", "embree"))
+        if w and e:
+            add("Gather rays per second, SAH kd-tree + Wald's test, 1 thread (Embree beside it)", "about 1M rays/s (2006)",
+                f"{w:.2f} M/s (Embree {e:.2f} M/s)", f"{w / e:.2f}x Embree", "bench/tracers.csv")
+        if w and m:
+            pw, pm = rate.get(("kd_wald", "primary", "1")), rate.get(("kd_mt", "primary", "1"))
+            add("Whole traversal, kd_wald vs kd_mt (same tree, triangle packets), gather / primary rays", "-",
+                f"{w:.2f} vs {m:.2f} / {pw:.2f} vs {pm:.2f} M/s", f"{w / m:.3f}x / {pw / pm:.3f}x", "bench/tracers.csv")
+        wt, mt = rate.get(("wald_test", "triangle_test", "1")), rate.get(("mt_test", "triangle_test", "1"))
+        if wt and mt:
+            add("Triangle test, Wald's projection vs Moller-Trumbore (scalar, the scene's own tested pairs)", "2x",
+                f"{wt:.1f} vs {mt:.1f} M tests/s", f"{wt / mt:.2f}x", "bench/tracers.csv")
+        pre = next((r for r in bench or [] if r["store"] == "kd_precomputed"), None)
+        oct9 = next((r for r in bench or [] if r["store"] == "octree_splat" and r["engine"] == "depth9"), None)
+        if w and pre and oct9:
+            ray_ns = 1e3 / w
+            for r, paper in ((pre, "~3x slower than the ray"), (oct9, "not stated (10x faster than the kd lookup)")):
+                q = float(r["ns_per_query"])
+                add(f"Irradiance query vs tracing the gather ray, {r['store']} {r['engine']}, 1 thread", paper,
+                    f"{q:.0f} ns vs {ray_ns:.0f} ns per ray", f"{q / ray_ns:.2f}x", "bench/stores.csv, bench/tracers.csv")
+    else:
+        missing("Gather ray speed and Wald vs Moller-Trumbore", "about 1M rays/s; 2x", "bench/tracers.csv")
+
     if bench:
         pre = next((r for r in bench if r["store"] == "kd_precomputed"), None)
         for r in bench:
