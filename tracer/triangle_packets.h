@@ -1,7 +1,7 @@
 // Triangle packets: the triangles of one kd-tree leaf tested kPacketLanes at a time with one
 // ray, in structure-of-arrays records (GCC vector extensions, so the compiler emits AVX-512,
-// AVX2 or SSE for whatever -march allows; one intrinsic, below). Two flavours, the same arithmetic as
-// their scalar tests lane by lane:
+// AVX2 or SSE for whatever -march allows; one intrinsic, lane_mask). Two flavours, the same
+// arithmetic as their scalar tests lane by lane:
 //   WaldPacketTest: Wald's projection test (triangle_wald.h). Each lane has its own projection
 //     axis k, so the ray's k, u, v components are picked per lane with two blends each.
 //   MtPacketTest: Moller-Trumbore (triangle_mt.h).
