@@ -45,11 +45,6 @@ struct Options {
 
 constexpr std::uint64_t kPhotonSeed = 1;
 
-// Provenance on every row: the source commit, the scene file and the photon seed.
-std::string stamp(const Options& opt) {
-  return source_commit() + "," + opt.scene.substr(opt.scene.find_last_of('/') + 1) + "," + std::to_string(kPhotonSeed);
-}
-
 struct Workload {
   Scene scene;
   PhotonList photons;
@@ -137,6 +132,7 @@ std::vector<Run> runs(int threads) {
 // --voxelize: voxelization time of the scene at depths 8..11 on opt.threads threads (best of 3).
 int run_voxelize(const Options& opt) {
   Scene scene = load_scene(opt.scene);
+  const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
   std::printf("voxelize_s,triangles,depth,voxels,threads,commit,scene,seed\n");
   for (int depth = 8; depth <= 11; ++depth) {
     double best = kInf;
@@ -146,7 +142,7 @@ int run_voxelize(const Options& opt) {
       st = octree.build(scene, VoxelizeParams{depth, false, opt.threads});
       best = std::min(best, st.seconds);
     }
-    std::printf("%.4f,%zu,%d,%zu,%d,%s\n", best, st.triangles, depth, st.voxels, opt.threads, stamp(opt).c_str());
+    std::printf("%.4f,%zu,%d,%zu,%d,%s\n", best, st.triangles, depth, st.voxels, opt.threads, stamp.c_str());
     std::fflush(stdout);
   }
   return 0;
@@ -154,6 +150,7 @@ int run_voxelize(const Options& opt) {
 
 int run_csv(const Options& opt) {
   Workload w = make_workload(opt);
+  const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
   // ns_per_query is the store's faster path: one query at a time, or the gatherer's batches
   // through query_batch (both columns follow). Every store gets the same batches; a store
   // without a batch path loops over them, which may be slower than its plain loop.
@@ -190,7 +187,7 @@ int run_csv(const Options& opt) {
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
                 1e9 * std::min(best[i].single, best[i].batched) / w.queries.size(), 1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
-                opt.threads, best[i].checksum, b.detail.c_str(), stamp(opt).c_str());
+                opt.threads, best[i].checksum, b.detail.c_str(), stamp.c_str());
   }
   return 0;
 }

@@ -107,9 +107,7 @@ int run_csv(const Options& opt) {
   Scene scene = load_scene(opt.scene);
   std::vector<Ray> primary = primary_rays(scene, opt.primary_w, opt.primary_h);
   std::vector<Ray> gather = gather_rays(scene, opt.gather, kGatherSeed);
-  // Provenance on every row: the source commit, the scene file and the gather rays' seed.
-  const std::string stamp = source_commit() + "," + opt.scene.substr(opt.scene.find_last_of('/') + 1) + "," +
-                            std::to_string(kGatherSeed);
+  const std::string stamp = provenance_columns(opt.scene, kGatherSeed);  // on every row
   std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles,commit,scene,seed\n");
   const double tris = static_cast<double>(scene.triangles.size());
   // All tracers built first (registered ones, then the scalar kd-trees: what packets buy), then
@@ -221,16 +219,12 @@ int main(int argc, char** argv) {
           benchmark::RegisterBenchmark(label.c_str(), [t, kind, threads, opt](benchmark::State& st) {
             Fixture& f = Fixture::get(opt);
             const auto& rays = kind == 0 ? f.primary : f.gather;
-            double build_s = 0, bytes = 0;
-            for (auto _ : st)
-              benchmark::DoNotOptimize(with_tracer(f.tracers[t], [&](const auto& tr) {
-                build_s = tr.build_seconds();
-                bytes = static_cast<double>(tr.memory_bytes());
-                return trace_all(tr, rays, threads);
-              }));
+            with_tracer(f.tracers[t], [&](const auto& tr) {
+              for (auto _ : st) benchmark::DoNotOptimize(trace_all(tr, rays, threads));
+              st.counters["build_s"] = tr.build_seconds();
+              st.counters["bytes/tri"] = static_cast<double>(tr.memory_bytes()) / static_cast<double>(f.scene.triangles.size());
+            });
             st.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays.size()) * st.iterations(), benchmark::Counter::kIsRate);
-            st.counters["build_s"] = build_s;
-            st.counters["bytes/tri"] = bytes / static_cast<double>(f.scene.triangles.size());
           })->Unit(benchmark::kMillisecond)->UseRealTime();
         }
     int n = static_cast<int>(rest.size());

@@ -25,7 +25,6 @@ inline void* allocate_huge(std::size_t bytes) {
 template <class T>
 struct HugePageAllocator {
   using value_type = T;
-  static constexpr std::size_t kHuge = kHugePage;
   HugePageAllocator() = default;
   template <class U>
   HugePageAllocator(const HugePageAllocator<U>&) {}
@@ -34,12 +33,12 @@ struct HugePageAllocator {
   static constexpr bool kOverAligned = alignof(T) > __STDCPP_DEFAULT_NEW_ALIGNMENT__;
   T* allocate(std::size_t n) {
     const std::size_t bytes = n * sizeof(T);
-    if (bytes >= kHuge) return static_cast<T*>(allocate_huge(bytes));
+    if (bytes >= kHugePage) return static_cast<T*>(allocate_huge(bytes));
     if constexpr (kOverAligned) return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
     else return static_cast<T*>(::operator new(bytes));
   }
   void deallocate(T* p, std::size_t n) {
-    if (n * sizeof(T) >= kHuge) std::free(p);
+    if (n * sizeof(T) >= kHugePage) std::free(p);
     else if constexpr (kOverAligned) ::operator delete(p, std::align_val_t{alignof(T)});
     else ::operator delete(p);
   }

@@ -37,10 +37,9 @@ struct Hit {
   bool found() const { return prim != kNoPrim; }
 };
 
-// The accepted hit of a triangle test whose distance and barycentrics are scaled by `scale`
-// (the division waits until a hit is accepted).
-inline bool take_hit(Hit& hit, float t_scaled, float u_scaled, float v_scaled, float scale, std::uint32_t prim) {
-  const float inv = 1.0f / scale;
+// The accepted hit of a triangle test whose distance and barycentrics are scaled by a factor
+// whose reciprocal is `inv` (the division waits until a hit is accepted).
+inline bool take_hit(Hit& hit, float t_scaled, float u_scaled, float v_scaled, float inv, std::uint32_t prim) {
   hit.t = t_scaled * inv;
   hit.u = u_scaled * inv;
   hit.v = v_scaled * inv;

@@ -39,7 +39,7 @@ struct MtTest {
     if (v < -slack_v || u + v > scale + slack_u + slack_v) return false;
     const float t = glm::dot(r.e2, q) * sign;
     if (!((t < hit.t * scale) & (t > tmin * scale))) return false;
-    return take_hit(hit, t, u, v, scale, r.prim);
+    return take_hit(hit, t, u, v, 1.0f / scale, r.prim);
   }
 
   static bool intersect(const Record& r, const float* o, const float* d, float tmin, Hit& hit) {
@@ -60,7 +60,7 @@ struct MtTest {
     const float slack_v = scale * kEdgeSlack + eps4 * glm::dot(glm::abs(dir), glm::abs(q));
     const bool accept = (t < hit.t * scale) & (t > tmin * scale) & (u >= -slack_u) & (v >= -slack_v) &
                         (u + v <= scale + slack_u + slack_v);
-    return accept && take_hit(hit, t, u, v, scale, r.prim);
+    return accept && take_hit(hit, t, u, v, 1.0f / scale, r.prim);
   }
 };
 

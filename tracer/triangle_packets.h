@@ -82,11 +82,7 @@ inline bool take_nearest(vint accept, vfloat t, vfloat u, vfloat v, vfloat scale
   if (lane_mask(accept) == 0) return false;
   const vfloat inv = 1.0f / scale;
   const int j = nearest(accept, t * inv);
-  hit.t = t[j] * inv[j];
-  hit.u = u[j] * inv[j];
-  hit.v = v[j] * inv[j];
-  hit.prim = prim[j];
-  return true;
+  return take_hit(hit, t[j], u[j], v[j], inv[j], prim[j]);
 }
 
 // Fills a packet's lanes from up to kPacketLanes triangles; the rest get NaN.

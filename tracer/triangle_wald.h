@@ -79,7 +79,7 @@ struct WaldTest {
     // fails the t comparisons.
     const bool accept = (p.t_scaled < hit.t * p.scale) & (p.t_scaled > tmin * p.scale) & (beta >= -p.slack) &
                         (gamma >= -p.slack) & (beta + gamma <= p.scale + p.slack);
-    return accept && take_hit(hit, p.t_scaled, beta, gamma, p.scale, r.primitive());
+    return accept && take_hit(hit, p.t_scaled, beta, gamma, 1.0f / p.scale, r.primitive());
   }
 
   // The thesis' order: exit as soon as the distance, then beta, then gamma fails. Same answers
@@ -91,7 +91,7 @@ struct WaldTest {
     if (beta < -p.slack) return false;
     const float gamma = p.hu * r.c_nu + p.hv * r.c_nv;
     if (gamma < -p.slack || beta + gamma > p.scale + p.slack) return false;
-    return take_hit(hit, p.t_scaled, beta, gamma, p.scale, r.primitive());
+    return take_hit(hit, p.t_scaled, beta, gamma, 1.0f / p.scale, r.primitive());
   }
 
  private:

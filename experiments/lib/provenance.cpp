@@ -26,4 +26,8 @@ std::string source_commit() {
   return id;
 }
 
+std::string provenance_columns(const std::string& scene_path, std::uint64_t seed) {
+  return source_commit() + "," + scene_path.substr(scene_path.find_last_of('/') + 1) + "," + std::to_string(seed);
+}
+
 }  // namespace octgi

@@ -2,8 +2,12 @@
 // has uncommitted changes), read by running git, so a binary built before a commit never
 // stamps a stale id. Falls back to the configure-time id when git is unavailable.
 #pragma once
+#include <cstdint>
 #include <string>
 
 namespace octgi {
 std::string source_commit();
+// The benchmarks' trailing CSV columns `commit,scene,seed`: the source commit, the scene file's
+// name and the run's seed. Runs git, so call it once per run, not per row.
+std::string provenance_columns(const std::string& scene_path, std::uint64_t seed);
 }

@@ -208,77 +208,78 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   parallel_for(threads, threads, 1, [&](std::size_t cb, std::size_t ce, int) {
     big_vector<Pair> pairs;  // on this thread's stack: vectors side by side would share a cache line
     big_vector<std::uint64_t> keys;
-    for (std::size_t chunk = cb; chunk < ce; ++chunk)
-    for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r) {
-      if (region_start[r] == region_start[r + 1]) continue;
-      std::uint32_t rc[3] = {0, 0, 0};
-      rc[0] = compact_bits(r), rc[1] = compact_bits(r >> 1), rc[2] = compact_bits(r >> 2);  // r is a Morton index
-      pairs.clear();
-      for (std::uint32_t k = region_start[r]; k < region_start[r + 1]; ++k) {
-        const std::uint32_t tri = region_tris[k];
-        std::uint32_t lo[3] = {tri_range[tri][0], tri_range[tri][1], tri_range[tri][2]};
-        std::uint32_t hi[3] = {tri_range[tri][3], tri_range[tri][4], tri_range[tri][5]};
-        for (int a = 0; a < 3; ++a) {  // clip to the region
-          lo[a] = std::max(lo[a], rc[a] << rshift);
-          hi[a] = std::min(hi[a], ((rc[a] + 1) << rshift) - 1);
-        }
-        int level = depth_;  // deepest cell (inside the region) holding the clipped range
-        while (level > region_level && ((lo[0] >> (depth_ - level)) != (hi[0] >> (depth_ - level)) ||
-                                        (lo[1] >> (depth_ - level)) != (hi[1] >> (depth_ - level)) ||
-                                        (lo[2] >> (depth_ - level)) != (hi[2] >> (depth_ - level))))
-          --level;
-        const int s = depth_ - level;
-        voxelize_triangle(g, scene.triangles[tri], tri, lo, hi, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
-      }
-      if (3 * depth_ <= 32) {
-        // Pairs arrive in triangle order; a stable radix sort on the cell code alone gives the
-        // comparison sort's (cell, triangle) order in three linear passes.
-        keys.resize(pairs.size());
-        for (std::size_t i = 0; i < pairs.size(); ++i) keys[i] = pairs[i].cell << 32 | pairs[i].tri;
-        radix_sort_bits(keys, 32, 32 + 3 * depth_);
-        for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = Pair{keys[i] >> 32, static_cast<std::uint32_t>(keys[i])};
-      } else {
-        std::sort(pairs.begin(), pairs.end());
-      }
-      ChunkOut& o = chunk_out[chunk];
-      o.pairs += pairs.size();
-      CellVoxels cv;
-      vec3 unit[kMaxVoxelsPerCell];
-      for (std::size_t i = 0; i < pairs.size();) {
-        cv.cell = pairs[i].cell;
-        cv.count = 0;
-        const std::uint32_t xyz[3] = {compact_bits(cv.cell), compact_bits(cv.cell >> 1), compact_bits(cv.cell >> 2)};
-        const vec3 centre = origin_ + (vec3(xyz[0], xyz[1], xyz[2]) + 0.5f) * voxel_side_;
-        for (; i < pairs.size() && pairs[i].cell == cv.cell; ++i) {
-          const std::uint32_t tri = pairs[i].tri;
-          for (int side = 0; side < (params.two_sided ? 2 : 1); ++side) {
-            const vec3 n = side == 0 ? scene.normals[tri] : -scene.normals[tri];
-            int best = -1;
-            float best_dot = -2.0f;
-            for (std::uint32_t v = 0; v < cv.count; ++v) {
-              const float d = glm::dot(unit[v], n);
-              if (d > best_dot) best_dot = d, best = static_cast<int>(v);
-            }
-            if (best < 0 || (best_dot <= cos45 && cv.count < kMaxVoxelsPerCell)) {
-              best = static_cast<int>(cv.count++);
-              cv.normal_sum[best] = vec3(0.0f);
-              cv.point_sum[best] = vec3(0.0f);
-              cv.members[best] = 0;
-            }
-            cv.normal_sum[best] += n;
-            cv.point_sum[best] += centre - glm::dot(centre - scene.triangles[tri].v0, n) * n;
-            ++cv.members[best];
-            const float len = glm::length(cv.normal_sum[best]);
-            unit[best] = len > 1e-6f ? cv.normal_sum[best] / len : n;
+    for (std::size_t chunk = cb; chunk < ce; ++chunk) {
+      for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r) {
+        if (region_start[r] == region_start[r + 1]) continue;
+        std::uint32_t rc[3] = {0, 0, 0};
+        rc[0] = compact_bits(r), rc[1] = compact_bits(r >> 1), rc[2] = compact_bits(r >> 2);  // r is a Morton index
+        pairs.clear();
+        for (std::uint32_t k = region_start[r]; k < region_start[r + 1]; ++k) {
+          const std::uint32_t tri = region_tris[k];
+          std::uint32_t lo[3] = {tri_range[tri][0], tri_range[tri][1], tri_range[tri][2]};
+          std::uint32_t hi[3] = {tri_range[tri][3], tri_range[tri][4], tri_range[tri][5]};
+          for (int a = 0; a < 3; ++a) {  // clip to the region
+            lo[a] = std::max(lo[a], rc[a] << rshift);
+            hi[a] = std::min(hi[a], ((rc[a] + 1) << rshift) - 1);
           }
+          int level = depth_;  // deepest cell (inside the region) holding the clipped range
+          while (level > region_level && ((lo[0] >> (depth_ - level)) != (hi[0] >> (depth_ - level)) ||
+                                          (lo[1] >> (depth_ - level)) != (hi[1] >> (depth_ - level)) ||
+                                          (lo[2] >> (depth_ - level)) != (hi[2] >> (depth_ - level))))
+            --level;
+          const int s = depth_ - level;
+          voxelize_triangle(g, scene.triangles[tri], tri, lo, hi, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
         }
-        o.cells.push_back(cv.cell);
-        o.counts.push_back(static_cast<std::uint8_t>(cv.count));
-        for (std::uint32_t v = 0; v < cv.count; ++v) {
-          const float len = glm::length(cv.normal_sum[v]);
-          // A sum that cancelled (opposite faces merged by the per-cell cap) points along +z.
-          o.normals.push_back(len > 1e-6f ? cv.normal_sum[v] / len : vec3(0, 0, 1));
-          o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
+        if (3 * depth_ <= 32) {
+          // Pairs arrive in triangle order; a stable radix sort on the cell code alone gives the
+          // comparison sort's (cell, triangle) order in three linear passes.
+          keys.resize(pairs.size());
+          for (std::size_t i = 0; i < pairs.size(); ++i) keys[i] = pairs[i].cell << 32 | pairs[i].tri;
+          radix_sort_bits(keys, 32, 32 + 3 * depth_);
+          for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = Pair{keys[i] >> 32, static_cast<std::uint32_t>(keys[i])};
+        } else {
+          std::sort(pairs.begin(), pairs.end());
+        }
+        ChunkOut& o = chunk_out[chunk];
+        o.pairs += pairs.size();
+        CellVoxels cv;
+        vec3 unit[kMaxVoxelsPerCell];
+        for (std::size_t i = 0; i < pairs.size();) {
+          cv.cell = pairs[i].cell;
+          cv.count = 0;
+          const std::uint32_t xyz[3] = {compact_bits(cv.cell), compact_bits(cv.cell >> 1), compact_bits(cv.cell >> 2)};
+          const vec3 centre = origin_ + (vec3(xyz[0], xyz[1], xyz[2]) + 0.5f) * voxel_side_;
+          for (; i < pairs.size() && pairs[i].cell == cv.cell; ++i) {
+            const std::uint32_t tri = pairs[i].tri;
+            for (int side = 0; side < (params.two_sided ? 2 : 1); ++side) {
+              const vec3 n = side == 0 ? scene.normals[tri] : -scene.normals[tri];
+              int best = -1;
+              float best_dot = -2.0f;
+              for (std::uint32_t v = 0; v < cv.count; ++v) {
+                const float d = glm::dot(unit[v], n);
+                if (d > best_dot) best_dot = d, best = static_cast<int>(v);
+              }
+              if (best < 0 || (best_dot <= cos45 && cv.count < kMaxVoxelsPerCell)) {
+                best = static_cast<int>(cv.count++);
+                cv.normal_sum[best] = vec3(0.0f);
+                cv.point_sum[best] = vec3(0.0f);
+                cv.members[best] = 0;
+              }
+              cv.normal_sum[best] += n;
+              cv.point_sum[best] += centre - glm::dot(centre - scene.triangles[tri].v0, n) * n;
+              ++cv.members[best];
+              const float len = glm::length(cv.normal_sum[best]);
+              unit[best] = len > 1e-6f ? cv.normal_sum[best] / len : n;
+            }
+          }
+          o.cells.push_back(cv.cell);
+          o.counts.push_back(static_cast<std::uint8_t>(cv.count));
+          for (std::uint32_t v = 0; v < cv.count; ++v) {
+            const float len = glm::length(cv.normal_sum[v]);
+            // A sum that cancelled (opposite faces merged by the per-cell cap) points along +z.
+            o.normals.push_back(len > 1e-6f ? cv.normal_sum[v] / len : vec3(0, 0, 1));
+            o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
+          }
         }
       }
     }
