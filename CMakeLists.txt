@@ -44,26 +44,31 @@ elseif(OCTGI_DIRTY)
   set(OCTGI_COMMIT "${OCTGI_COMMIT}-dirty")
 endif()
 
-file(GLOB TRACER_SOURCES CONFIGURE_DEPENDS tracer/*.cpp)
-add_library(octgi_tracer STATIC ${TRACER_SOURCES})
-target_include_directories(octgi_tracer PUBLIC ${CMAKE_SOURCE_DIR} ${NANOFLANN_INCLUDE} ${FLANN_INCLUDE})
-target_compile_definitions(octgi_tracer PUBLIC OCTGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                                              OCTGI_COMMIT="${OCTGI_COMMIT}")
-target_link_libraries(octgi_tracer PUBLIC glm::glm tomlplusplus::tomlplusplus embree
-                      PkgConfig::OPENEXR PNG::PNG Threads::Threads ${LZ4_LIB})
+# One library per layer, in data-flow order (DESIGN.md). The stores link the core and scene
+# layers only: their object files never see Embree.
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS tracer/core/*.cpp tracer/scene/*.cpp)
+add_library(octgi_core STATIC ${CORE_SOURCES})
+target_include_directories(octgi_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(octgi_core PUBLIC OCTGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                            OCTGI_COMMIT="${OCTGI_COMMIT}")
+target_link_libraries(octgi_core PUBLIC glm::glm tomlplusplus::tomlplusplus Threads::Threads)
+
+file(GLOB ACCEL_SOURCES CONFIGURE_DEPENDS tracer/accel/*.cpp)
+add_library(octgi_accel STATIC ${ACCEL_SOURCES})
+target_link_libraries(octgi_accel PUBLIC octgi_core embree)
 
 file(GLOB_RECURSE STORE_SOURCES CONFIGURE_DEPENDS stores/*.cpp)
-if(STORE_SOURCES)
-  add_library(octgi_stores STATIC ${STORE_SOURCES})
-  target_link_libraries(octgi_stores PUBLIC octgi_tracer)
-else()
-  add_library(octgi_stores INTERFACE)
-  target_link_libraries(octgi_stores INTERFACE octgi_tracer)
-endif()
+add_library(octgi_stores STATIC ${STORE_SOURCES})
+target_include_directories(octgi_stores PUBLIC ${NANOFLANN_INCLUDE} ${FLANN_INCLUDE})
+target_link_libraries(octgi_stores PUBLIC octgi_core ${LZ4_LIB})
+
+file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS experiments/render/*.cpp)
+add_library(octgi_render STATIC ${RENDER_SOURCES})
+target_link_libraries(octgi_render PUBLIC octgi_accel octgi_stores PkgConfig::OPENEXR PNG::PNG)
 
 file(GLOB EXPERIMENT_LIB_SOURCES CONFIGURE_DEPENDS experiments/lib/*.cpp)
 add_library(octgi_experiments STATIC ${EXPERIMENT_LIB_SOURCES})
-target_link_libraries(octgi_experiments PUBLIC octgi_stores)
+target_link_libraries(octgi_experiments PUBLIC octgi_render)
 
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS experiments/*.cpp)
 foreach(src ${TOOL_SOURCES})

@@ -19,8 +19,8 @@
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/query_points.h"
 #include "experiments/lib/store_table.h"
-#include "tracer/gather.h"
-#include "tracer/photons.h"
+#include "experiments/render/gather.h"
+#include "tracer/photons/photon_tracer.h"
 
 using namespace octgi;
 

@@ -15,8 +15,8 @@
 
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/ray_sets.h"
-#include "tracer/parallel.h"
-#include "tracer/tracer.h"
+#include "tracer/core/parallel.h"
+#include "tracer/accel/tracer.h"
 
 using namespace octgi;
 

@@ -5,11 +5,11 @@
 #include <cstring>
 #include <string>
 
-#include "tracer/error.h"
-#include "tracer/image_io.h"
-#include "tracer/lighting.h"
-#include "tracer/parallel.h"
-#include "tracer/progress.h"
+#include "tracer/core/error.h"
+#include "experiments/render/image_io.h"
+#include "experiments/render/lighting.h"
+#include "tracer/core/parallel.h"
+#include "tracer/core/progress.h"
 
 using namespace octgi;
 

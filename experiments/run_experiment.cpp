@@ -15,10 +15,12 @@
 #include "experiments/lib/csv.h"
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/store_error.h"
-#include "tracer/error.h"
-#include "tracer/metrics.h"
-#include "tracer/path_tracer.h"
-#include "tracer/progress.h"
+#include "tracer/core/error.h"
+#include "experiments/lib/metrics.h"
+#include "experiments/render/gather.h"
+#include "experiments/render/path_tracer.h"
+#include "tracer/photons/photon_tracer.h"
+#include "tracer/core/progress.h"
 
 using namespace octgi;
 namespace fs = std::filesystem;

@@ -12,9 +12,9 @@
 #include <string_view>
 #include <vector>
 
-#include "tracer/math.h"
-#include "tracer/photons.h"
-#include "tracer/scene.h"
+#include "tracer/core/math.h"
+#include "tracer/photons/photon.h"
+#include "tracer/scene/scene.h"
 
 namespace octgi {
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "tests/test_util.h"
-#include "tracer/photons.h"
-#include "tracer/tracer.h"
+#include "tracer/photons/photon_tracer.h"
+#include "tracer/accel/tracer.h"
 
 namespace octgi::test {
 

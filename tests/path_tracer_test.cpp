@@ -6,9 +6,9 @@
 
 #include "stores/kd_knn/kd_knn_store.h"
 #include "tests/store_checks.h"
-#include "tracer/gather.h"
-#include "tracer/metrics.h"
-#include "tracer/path_tracer.h"
+#include "experiments/render/gather.h"
+#include "experiments/lib/metrics.h"
+#include "experiments/render/path_tracer.h"
 
 namespace octgi {
 namespace {

@@ -5,7 +5,7 @@
 
 #include "experiments/lib/query_points.h"
 #include "tests/test_util.h"
-#include "tracer/error.h"
+#include "tracer/core/error.h"
 
 namespace octgi {
 namespace {

@@ -5,8 +5,8 @@
 #include <cstdlib>
 
 #include "tests/test_util.h"
-#include "tracer/error.h"
-#include "tracer/mesh_io.h"
+#include "tracer/core/error.h"
+#include "tracer/scene/mesh_io.h"
 
 namespace octgi {
 namespace {

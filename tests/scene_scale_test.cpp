@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "tests/test_util.h"
-#include "tracer/image_io.h"
-#include "tracer/lighting.h"
+#include "experiments/render/image_io.h"
+#include "experiments/render/lighting.h"
 
 namespace octgi {
 namespace {

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <string>
 
-#include "tracer/rng.h"
-#include "tracer/scene.h"
+#include "tracer/core/rng.h"
+#include "tracer/scene/scene.h"
 
 namespace octgi::test {
 

@@ -3,9 +3,9 @@
 
 #include "experiments/lib/ray_sets.h"
 #include "tests/test_util.h"
-#include "tracer/parallel.h"
-#include "tracer/rng.h"
-#include "tracer/tracer.h"
+#include "tracer/core/parallel.h"
+#include "tracer/core/rng.h"
+#include "tracer/accel/tracer.h"
 
 namespace octgi {
 namespace {

@@ -5,7 +5,8 @@
 
 #include <filesystem>
 
-#include "tracer/error.h"
+#include "tracer/accel/tracer.h"
+#include "tracer/core/error.h"
 
 namespace octgi {
 namespace {

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "experiments/lib/store_table.h"
-#include "tracer/gather.h"
 
 namespace octgi {
 

@@ -1,10 +1,11 @@
 // CSV writing; see csv.h.
 #include "experiments/lib/csv.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
-#include "tracer/image_io.h"
+#include "tracer/core/atomic_file.h"
 
 namespace octgi {
 

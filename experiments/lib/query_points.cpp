@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tracer/error.h"
-#include "tracer/image_io.h"
+#include "tracer/core/error.h"
+#include "tracer/core/atomic_file.h"
 
 namespace octgi {
 

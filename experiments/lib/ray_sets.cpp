@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "tracer/rng.h"
+#include "tracer/core/rng.h"
 
 namespace octgi {
 

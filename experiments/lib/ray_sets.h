@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "tracer/scene.h"
+#include "tracer/scene/scene.h"
 
 namespace octgi {
 

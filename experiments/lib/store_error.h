@@ -8,8 +8,8 @@
 
 #include "experiments/lib/ray_sets.h"
 #include "stores/irradiance_store.h"
-#include "tracer/parallel.h"
-#include "tracer/path_tracer.h"
+#include "tracer/core/parallel.h"
+#include "experiments/render/path_tracer.h"
 
 namespace octgi {
 

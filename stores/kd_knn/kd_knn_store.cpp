@@ -6,7 +6,8 @@
 
 #include <chrono>
 
-#include "stores/kd_knn/density_estimate.h"
+#include "stores/common/density_estimate.h"
+#include "tracer/core/parallel.h"
 #include <stdexcept>
 
 namespace octgi {

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "stores/irradiance_store.h"
-#include "stores/kd_knn/photon_kdtree.h"
-#include "stores/kernels.h"
+#include "stores/common/photon_kdtree.h"
+#include "stores/common/kernels.h"
 
 namespace octgi {
 

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "tracer/parallel.h"
+#include "tracer/core/parallel.h"
 
 namespace octgi {
 

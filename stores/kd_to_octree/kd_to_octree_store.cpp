@@ -3,7 +3,7 @@
 
 #include <chrono>
 
-#include "tracer/parallel.h"
+#include "tracer/core/parallel.h"
 
 namespace octgi {
 

@@ -10,7 +10,7 @@
 #pragma once
 #include "stores/irradiance_store.h"
 #include "stores/kd_knn/kd_knn_store.h"
-#include "stores/octree/voxel_octree.h"
+#include "stores/common/voxel_octree.h"
 
 namespace octgi {
 

@@ -6,8 +6,8 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "stores/octree/radix_sort.h"
-#include "tracer/parallel.h"
+#include "stores/common/radix_sort.h"
+#include "tracer/core/parallel.h"
 
 namespace octgi {
 

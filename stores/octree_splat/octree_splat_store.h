@@ -18,7 +18,7 @@
 #include <string>
 
 #include "stores/irradiance_store.h"
-#include "stores/octree/voxel_octree.h"
+#include "stores/common/voxel_octree.h"
 
 namespace octgi {
 

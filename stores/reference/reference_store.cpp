@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <chrono>
 
-#include "stores/kd_knn/density_estimate.h"
+#include "stores/common/density_estimate.h"
 
 namespace octgi {
 

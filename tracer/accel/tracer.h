@@ -1,0 +1,44 @@
+// The Tracer contract and the name-to-tracer table ("kd_wald", "kd_mt", "embree").
+// Hot loops are templated on a concrete tracer; AnyTracer (a variant) carries the runtime
+// choice to them once, via with_tracer, outside the loop.
+#pragma once
+#include <concepts>
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "tracer/accel/embree_tracer.h"
+#include "tracer/accel/kdtree.h"
+
+namespace octgi {
+
+template <class T>
+concept Tracer = requires(const T& t, const Ray& r) {
+  { t.intersect(r) } -> std::same_as<Hit>;
+  { t.occluded(r) } -> std::same_as<bool>;
+  { t.build_seconds() } -> std::convertible_to<double>;
+  { t.memory_bytes() } -> std::convertible_to<std::size_t>;
+};
+
+static_assert(Tracer<KdWaldTracer>);
+static_assert(Tracer<KdMtTracer>);
+static_assert(Tracer<EmbreeTracer>);
+
+using AnyTracer = std::variant<std::unique_ptr<KdWaldTracer>, std::unique_ptr<KdMtTracer>,
+                               std::unique_ptr<EmbreeTracer>>;
+
+inline const std::vector<std::string>& tracer_names() {
+  static const std::vector<std::string> names = {"kd_wald", "kd_mt", "embree"};
+  return names;
+}
+
+// Throws std::invalid_argument naming the unknown tracer and the valid ones.
+AnyTracer make_tracer(const std::string& name, const Scene& scene);
+
+template <class F>
+decltype(auto) with_tracer(const AnyTracer& t, F&& f) {
+  return std::visit([&](const auto& p) -> decltype(auto) { return f(*p); }, t);
+}
+
+}  // namespace octgi
