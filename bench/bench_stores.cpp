@@ -111,22 +111,30 @@ double time_batched(const S& store, const std::vector<QueryPoint>& q, double& ch
   return s;
 }
 
-struct Run {
-  std::string store, engine;
-  ParamMap params;
-};
-
-std::vector<Run> runs(int threads) {
-  auto num = [](long long v) { return ParamValue{v, 0}; };
-  auto str = [](const char* s) { return ParamValue{std::string(s), 0}; };
-  std::vector<Run> r;
-  for (const char* e : {"own", "nanoflann", "flann"})
-    r.push_back({"kd_knn", e, {{"k", num(50)}, {"engine", str(e)}, {"threads", num(threads)}}});
-  r.push_back({"kd_precomputed", "own", {{"k", num(50)}, {"engine", str("own")}, {"threads", num(threads)}}});
-  for (long long depth : {9, 10})
-    r.push_back({"octree_splat", "depth" + std::to_string(depth), {{"depth", num(depth)}, {"threads", num(threads)}}});
-  r.push_back({"kd_to_octree", "depth9", {{"depth", num(9)}, {"k", num(50)}, {"threads", num(threads)}}});
-  return r;
+// The stores and configurations to measure: every registered store's bench_variants
+// (stores/store_list.h), those named by --only; an unknown name is an error.
+std::vector<BenchVariant> selected_variants(const Options& opt) {
+  std::vector<BenchVariant> all = bench_variants_of_all(), out;
+  if (opt.only.empty()) return all;
+  std::string rest = opt.only;
+  std::vector<std::string> names;
+  for (std::size_t start = 0; start <= rest.size();) {
+    const std::size_t comma = std::min(rest.find(',', start), rest.size());
+    names.push_back(rest.substr(start, comma - start));
+    start = comma + 1;
+  }
+  for (const std::string& n : names) {
+    const auto& known = store_names();
+    if (std::find(known.begin(), known.end(), n) == known.end())
+      throw std::invalid_argument("--only: unknown store '" + n + "' (valid: " + store_names_text() + ")");
+    std::size_t found = 0;
+    for (const BenchVariant& v : all)
+      if (v.store == n) ++found;
+    if (!found) throw std::invalid_argument("--only: store '" + n + "' declares no benchmark variants");
+  }
+  for (const BenchVariant& v : all)
+    if (std::find(names.begin(), names.end(), v.store) != names.end()) out.push_back(v);
+  return out;
 }
 
 // --voxelize: voxelization time of the scene at depths 8..11 on opt.threads threads (best of 3).
@@ -149,6 +157,7 @@ int run_voxelize(const Options& opt) {
 }
 
 int run_csv(const Options& opt) {
+  const std::vector<BenchVariant> selected = selected_variants(opt);  // before the photons: a bad name fails at once
   Workload w = make_workload(opt);
   const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
   // ns_per_query is the store's faster path: one query at a time, or the gatherer's batches
@@ -163,15 +172,13 @@ int run_csv(const Options& opt) {
     BuildStats build;
     double single = kInf, batched = kInf, checksum = 0;
   };
-  std::vector<Run> selected;
-  for (const Run& run : runs(opt.threads))
-    if (opt.only.empty() || ("," + opt.only + ",").find("," + run.store + ",") != std::string::npos) selected.push_back(run);
+  const BuildContext ctx{opt.threads};
   std::vector<Best> best(selected.size());
   for (int round = 0; round < std::max(1, opt.rounds); ++round)
     for (std::size_t i = 0; i < selected.size(); ++i) {
-      AnyStore store = make_store(selected[i].store, selected[i].params);
+      AnyStore store = selected[i].make();
       with_store(store, [&](auto& s, auto& params) {
-        BuildStats b = s.build(w.scene, w.photons, params);
+        BuildStats b = s.build(w.scene, w.photons, params, ctx);
         if (round == 0 || b.build_s < best[i].build.build_s) best[i].build = b;
         double checksum = 0, checksum_batched = 0;
         best[i].single = std::min(best[i].single, time_queries(s, w.queries, checksum));
@@ -215,10 +222,11 @@ int main(int argc, char** argv) {
   try {
     if (opt.csv && opt.voxelize) return run_voxelize(opt);
     if (opt.csv) return run_csv(opt);
+    const std::vector<BenchVariant> selected = selected_variants(opt);
     static Workload w = make_workload(opt);
-    for (const Run& run : runs(opt.threads)) {
-      auto store = std::make_shared<AnyStore>(make_store(run.store, run.params));
-      with_store(*store, [&](auto& s, auto& params) { s.build(w.scene, w.photons, params); });
+    for (const BenchVariant& run : selected) {
+      auto store = std::make_shared<AnyStore>(run.make());
+      with_store(*store, [&](auto& s, auto& params) { s.build(w.scene, w.photons, params, BuildContext{opt.threads}); });
       benchmark::RegisterBenchmark((run.store + "/" + run.engine).c_str(), [store](benchmark::State& st) {
         for (auto _ : st)
           with_store(*store, [&](auto& s, auto&) {

@@ -1,4 +1,5 @@
 // run_experiment CONFIG.toml [--set key=value ...] [--out DIR] [--threads N] [--quick] [--shard I/N]
+// run_experiment --describe STORE: the store's parameter table (name, type, default, valid, doc).
 // Runs every expanded run of an experiment config: traces photons (or splats them while tracing),
 // builds the store, renders, measures error against a cached path-traced reference, and writes
 // DIR/runs.csv (schema: results/README.md) plus EXR and PNG images, all atomically. Progress on
@@ -15,6 +16,7 @@
 #include "experiments/lib/csv.h"
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/store_error.h"
+#include "tracer/core/atomic_file.h"
 #include "tracer/core/error.h"
 #include "experiments/lib/metrics.h"
 #include "experiments/render/gather.h"
@@ -36,6 +38,7 @@ struct Args {
   std::size_t shard = 0, shards = 1;
 };
 
+// The fixed columns (results/README.md); csv_columns() appends the parameters.
 const std::vector<std::string> kColumns = {
     "experiment", "scene", "store", "engine", "params", "pipeline", "seed", "threads", "commit", "machine", "config",
     "run_index", "repeat", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
@@ -61,186 +64,235 @@ Image downscale(const Image& img, int f) {
   return out;
 }
 
-// The CSV's engine column: the octree depth for octree stores, the k-NN engine otherwise
-// (the Params defaults when the config leaves them out).
-std::string engine_of(const ExpandedRun& r) {
-  const bool octree = r.store == "octree_splat" || r.store == "kd_to_octree";
-  if (r.store == "reference") return "brute";
-  auto it = r.params.find(octree ? "depth" : "engine");
-  if (octree) return "depth" + (it != r.params.end() ? it->second.text() : std::to_string(OctreeSplatParams{}.depth));
-  return it != r.params.end() ? it->second.text() : KdKnnParams{}.engine;
+// The CSV's columns: the fixed schema (results/README.md), then param_<name> for every
+// parameter of every registered store (empty where the row's store has no such parameter).
+std::vector<std::string> csv_columns() {
+  std::vector<std::string> c = kColumns;
+  for (const auto& p : all_param_names()) c.push_back("param_" + p);
+  return c;
+}
+
+const char* render_mode_name(RenderKind k) {
+  switch (k) {
+    case RenderKind::final_gather: return "final_gather";
+    case RenderKind::reference: return "reference";
+    case RenderKind::none: return "none";
+    default: return "direct_visualization";
+  }
+}
+
+// Everything a run shares with the other runs of its experiment.
+struct Session {
+  ExperimentConfig cfg;
+  int threads = 1;
+  std::string root, out, scene_name, commit, machine;
+  Scene scene;
+  int width = 0, height = 0;
+  std::optional<Image> reference;
+  std::vector<std::uint8_t> mask;  // emitters, at the reference's resolution
+  std::string reference_path;
+  std::vector<ReferencePoint> ref_points;
+  // Photon lists are traced once per emitted count and reused by the next runs.
+  std::size_t cached_emitted = 0;
+  PhotonList photons;
+  PhotonStats photon_stats;
+};
+
+// The path-traced reference, cached by scene, resolution, samples and seed (OCTGI_REFERENCE_CACHE
+// names the cache folder when set, as the tests do; else results/reference).
+void load_or_render_reference(Session& s, const EmbreeTracer& ref_tracer) {
+  const ExperimentConfig& cfg = s.cfg;
+  const bool wanted = cfg.reference_enabled && cfg.render != RenderKind::none;
+  if (!wanted) return;
+  const int rw = s.width / cfg.reference_downscale, rh = s.height / cfg.reference_downscale;
+  const char* cache_env = std::getenv("OCTGI_REFERENCE_CACHE");
+  const std::string cache = cache_env && *cache_env ? std::string(cache_env) : s.root + "/results/reference";
+  s.reference_path = cache + "/" + s.scene_name + "_" + std::to_string(rw) + "x" + std::to_string(rh) + "_" +
+                     std::to_string(cfg.reference_spp) + "spp_seed" + std::to_string(cfg.seed) + ".exr";
+  if (fs::exists(s.reference_path)) {
+    s.reference = read_exr(s.reference_path);
+  } else {
+    PathParams pp;
+    pp.width = rw;
+    pp.height = rh;
+    pp.spp = cfg.reference_spp;
+    pp.seed = cfg.seed;
+    pp.threads = s.threads;
+    double secs = 0;
+    s.reference = render_path_traced(s.scene, ref_tracer, pp, &secs);
+    write_exr(*s.reference, s.reference_path);
+    write_png(*s.reference, s.reference_path.substr(0, s.reference_path.size() - 4) + ".png");
+    std::fprintf(stderr, "reference %dx%d, %d spp: %.1f s -> %s\n", rw, rh, cfg.reference_spp, secs, s.reference_path.c_str());
+  }
+  s.mask = emitter_mask(s.scene, ref_tracer, rw, rh);
+}
+
+struct RunResult {
+  BuildStats build;
+  double trace_s = 0;
+  Image image;
+  GatherStats gather;
+};
+
+// Photons into the store: splatted while they are traced (pipeline "stream", for a streaming
+// store), or traced into a list (cached across runs) and then built from.
+template <class Tr, class S>
+void trace_and_build(Session& s, const ExpandedRun& run, const Tr& tracer, S& store, const typename S::Params& params,
+                     RunResult& r) {
+  PhotonParams pp;
+  pp.emitted = run.emitted;
+  pp.seed = s.cfg.seed;
+  pp.threads = s.threads;
+  const BuildContext ctx{s.threads};
+  if constexpr (StreamingIrradianceStore<S>) {
+    if (run.pipeline == "stream") {
+      auto t0 = std::chrono::steady_clock::now();
+      store.prepare(s.scene, params, ctx);
+      trace_photons(s.scene, tracer, pp, [&](PhotonList& chunk) { store.add_photons(chunk); });
+      r.build = store.finish();
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      r.trace_s = total - r.build.build_s;  // build_s: what the store did (voxelize + splat)
+      return;
+    }
+  }
+  if (s.cached_emitted != run.emitted) {
+    s.photons = trace_photon_list(s.scene, tracer, pp, &s.photon_stats);
+    s.cached_emitted = run.emitted;
+  }
+  r.trace_s = s.photon_stats.seconds;
+  r.build = store.build(s.scene, s.photons, params, ctx);
+}
+
+RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTracer& tracer) {
+  RunResult r;
+  const ExperimentConfig& cfg = s.cfg;
+  with_tracer(tracer, [&](const auto& tr) {
+    with_store(any, [&](auto& store, auto& params) {
+      trace_and_build(s, run, tr, store, params, r);
+      if (cfg.render == RenderKind::direct_visualization || cfg.render == RenderKind::final_gather) {
+        GatherParams gp;
+        gp.mode = cfg.render == RenderKind::final_gather ? RenderMode::final_gather : RenderMode::direct_visualization;
+        gp.width = s.width;
+        gp.height = s.height;
+        gp.spp = cfg.spp;
+        gp.gather_rays = cfg.gather_rays;
+        gp.direct_samples = cfg.direct_samples;
+        gp.seed = cfg.seed;
+        gp.threads = s.threads;
+        r.image = render_gather(s.scene, tr, store, gp, &r.gather);
+      }
+    });
+  });
+  if (cfg.render == RenderKind::reference && s.reference) r.image = *s.reference;
+  return r;
+}
+
+// The run's CSV row: images written, errors measured, every column filled.
+std::map<std::string, std::string> record(const Session& s, const ExpandedRun& run, const AnyStore& any, const RunResult& r) {
+  const ExperimentConfig& cfg = s.cfg;
+  std::map<std::string, std::string> row;
+  if (r.image.width > 0) {
+    const std::string stem = "images/" + std::to_string(run.index) + "_" + run.store;
+    write_exr(r.image, s.out + "/" + stem + ".exr");
+    write_png(r.image, s.out + "/" + stem + ".png");
+    row["image"] = stem + ".png";
+    if (s.reference) {
+      const ImageError err = image_error(downscale(r.image, cfg.reference_downscale), *s.reference, s.mask);
+      row["rmse"] = fmt(err.rmse);
+      row["relmse"] = fmt(err.relmse);
+      row["smape"] = fmt(err.smape);
+    }
+  }
+  if (!s.ref_points.empty()) {
+    with_store(any, [&](const auto& store, const auto&) {
+      const StoreError se = store_error(store, s.ref_points);
+      row["store_relmse"] = fmt(se.relmse);
+      row["store_bias_interior"] = fmt(se.bias_interior);
+      row["store_bias_edges"] = fmt(se.bias_edges);
+    });
+  }
+  row["experiment"] = cfg.name;
+  row["scene"] = s.scene_name;
+  row["store"] = run.store;
+  row["engine"] = engine_of(any);
+  row["params"] = run.params_text;
+  for (const auto& [name, value] : params_of(any)) row["param_" + name] = value;
+  row["pipeline"] = run.pipeline;
+  row["seed"] = std::to_string(cfg.seed);
+  row["threads"] = std::to_string(s.threads);
+  row["commit"] = s.commit;
+  row["machine"] = s.machine;
+  row["config"] = fs::relative(fs::absolute(cfg.path), s.root).string();
+  row["run_index"] = std::to_string(run.index);
+  row["repeat"] = std::to_string(run.repeat);
+  row["tracer"] = cfg.tracer;
+  row["render_mode"] = render_mode_name(cfg.render);
+  row["width"] = std::to_string(s.width);
+  row["height"] = std::to_string(s.height);
+  row["spp"] = std::to_string(cfg.spp);
+  row["gather_rays"] = std::to_string(cfg.render == RenderKind::final_gather ? cfg.gather_rays : 0);
+  row["photons_emitted"] = std::to_string(run.emitted);
+  row["photons_stored"] = std::to_string(r.build.photons_stored);
+  row["trace_s"] = fmt(r.trace_s);
+  row["build_s"] = fmt(r.build.build_s);
+  row["render_s"] = fmt(r.gather.render_s);
+  row["queries"] = std::to_string(r.gather.queries);
+  row["ns_per_query"] = fmt(r.gather.ns_per_query());
+  row["memory_bytes"] = std::to_string(r.build.memory_bytes);
+  row["reference"] = s.reference ? fs::proximate(s.reference_path, s.root).string() : "";
+  row["detail"] = r.build.detail;
+  return row;
 }
 
 int run(const Args& args) {
-  ExperimentConfig cfg = load_config(args.config, args.sets);
-  if (args.quick) make_quick(cfg);
-  if (args.threads >= 0) cfg.threads = args.threads;
-  const int threads = cfg.threads > 0 ? cfg.threads : default_threads();
-  const std::string root = OCTGI_SOURCE_DIR;
-  const std::string out = !args.out.empty() ? args.out : !cfg.output_dir.empty() ? cfg.output_dir : root + "/results/" + cfg.name;
-  Scene scene = load_scene(cfg.scene_path);
-  if (cfg.render != RenderKind::none || !cfg.runs.empty()) scene.require_lights();
-  const int width = cfg.width > 0 ? cfg.width : scene.camera.width;
-  const int height = cfg.height > 0 ? cfg.height : scene.camera.height;
-  AnyTracer tracer = make_tracer(cfg.tracer, scene);
-  EmbreeTracer ref_tracer(scene);
-  const std::string scene_name = fs::path(cfg.scene_path).stem().string();
-  std::fprintf(stderr, "%s: %zu triangles, %zu runs (shard %zu/%zu), %d threads, output %s\n", cfg.name.c_str(),
-               scene.triangles.size(), cfg.runs.size(), args.shard, args.shards, threads, out.c_str());
-
-  // Reference image (cached by scene, resolution, samples and seed).
-  std::optional<Image> reference;
-  std::vector<std::uint8_t> mask;
-  std::string reference_path;
-  const bool want_reference = cfg.reference_enabled && (cfg.render == RenderKind::direct_visualization ||
-                                                        cfg.render == RenderKind::final_gather || cfg.render == RenderKind::reference);
-  const int rw = width / cfg.reference_downscale, rh = height / cfg.reference_downscale;
-  if (want_reference) {
-    // Cache folder: OCTGI_REFERENCE_CACHE when set (tests use a temp folder), else results/reference.
-    const char* cache_env = std::getenv("OCTGI_REFERENCE_CACHE");
-    const std::string cache = cache_env && *cache_env ? std::string(cache_env) : root + "/results/reference";
-    reference_path = cache + "/" + scene_name + "_" + std::to_string(rw) + "x" + std::to_string(rh) + "_" +
-                     std::to_string(cfg.reference_spp) + "spp_seed" + std::to_string(cfg.seed) + ".exr";
-    if (fs::exists(reference_path)) {
-      reference = read_exr(reference_path);
-    } else {
-      PathParams pp;
-      pp.width = rw;
-      pp.height = rh;
-      pp.spp = cfg.reference_spp;
-      pp.seed = cfg.seed;
-      pp.threads = threads;
-      double secs = 0;
-      reference = render_path_traced(scene, ref_tracer, pp, &secs);
-      write_exr(*reference, reference_path);
-      write_png(*reference, reference_path.substr(0, reference_path.size() - 4) + ".png");
-      std::fprintf(stderr, "reference %dx%d, %d spp: %.1f s -> %s\n", rw, rh, cfg.reference_spp, secs, reference_path.c_str());
-    }
-    mask = emitter_mask(scene, ref_tracer, rw, rh);
+  Session s;
+  s.cfg = load_config(args.config, args.sets);
+  ExperimentConfig& cfg = s.cfg;
+  if (args.quick) {
+    make_quick(cfg);
+    cfg.effective_toml = "# run with --quick: photons, image, gather rays and reference samples cut (config.cpp)\n" +
+                         cfg.effective_toml;
   }
-  std::vector<ReferencePoint> ref_points;
-  if (cfg.store_error_points > 0)
-    ref_points = reference_points(scene, ref_tracer, cfg.store_error_points, cfg.store_error_samples, cfg.seed, threads);
+  if (args.threads >= 0) cfg.threads = args.threads;
+  s.threads = cfg.threads > 0 ? cfg.threads : default_threads();
+  s.root = OCTGI_SOURCE_DIR;
+  s.out = !args.out.empty() ? args.out : !cfg.output_dir.empty() ? cfg.output_dir : s.root + "/results/" + cfg.name;
+  s.scene = load_scene(cfg.scene_path);
+  if (cfg.render != RenderKind::none || !cfg.runs.empty()) s.scene.require_lights();
+  s.width = cfg.width > 0 ? cfg.width : s.scene.camera.width;
+  s.height = cfg.height > 0 ? cfg.height : s.scene.camera.height;
+  const AnyTracer tracer = make_tracer(cfg.tracer, s.scene);
+  const EmbreeTracer ref_tracer(s.scene);
+  s.scene_name = fs::path(cfg.scene_path).stem().string();
+  s.commit = source_commit();
+  s.machine = machine_name();
+  std::fprintf(stderr, "%s: %zu triangles, %zu runs (shard %zu/%zu), %d threads, output %s\n", cfg.name.c_str(),
+               s.scene.triangles.size(), cfg.runs.size(), args.shard, args.shards, s.threads, s.out.c_str());
+  // The config this folder's rows came from, overrides applied.
+  write_text_atomic(s.out + "/config.toml", cfg.effective_toml);
 
-  CsvTable csv(kColumns);
-  const std::string csv_path = out + "/runs.csv";
-  const std::string commit = source_commit(), machine = machine_name();
+  load_or_render_reference(s, ref_tracer);
+  if (cfg.store_error_points > 0)
+    s.ref_points = reference_points(s.scene, ref_tracer, cfg.store_error_points, cfg.store_error_samples, cfg.seed, s.threads);
+
+  CsvTable csv(csv_columns());
+  const std::string csv_path = s.out + "/runs.csv";
   std::printf("%-4s %-15s %-22s %9s %9s %8s %8s %8s %9s %10s %8s\n", "run", "store", "params", "emitted", "stored",
               "trace_s", "build_s", "render_s", "ns/query", "memory_MB", "relMSE");
   std::size_t shard_runs = 0;
   for (const ExpandedRun& r : cfg.runs) shard_runs += r.index % args.shards == args.shard;
   Progress sweep("sweep", shard_runs, "runs");  // rate and ETA over the runs (terminals only)
-  std::size_t cached_emitted = 0;
-  PhotonList photons;
-  PhotonStats photon_stats;
   for (const ExpandedRun& run : cfg.runs) {
     if (run.index % args.shards != args.shard) continue;
     AnyStore any = make_store(run.store, run.params);
-    PhotonParams pp;
-    pp.emitted = run.emitted;
-    pp.seed = cfg.seed;
-    pp.threads = threads;
-    BuildStats build;
-    double trace_s = 0;
-    Image img;
-    GatherStats gstats;
-    with_tracer(tracer, [&](const auto& tr) {
-      with_store(any, [&](auto& store, auto& params) {
-        using S = std::decay_t<decltype(store)>;
-        if constexpr (std::is_same_v<S, OctreeSplatStore>) params.threads = threads;
-        if (run.pipeline == "stream") {
-          if constexpr (std::is_same_v<S, OctreeSplatStore>) {
-            auto t0 = std::chrono::steady_clock::now();
-            store.prepare(scene, params);
-            trace_photons(scene, tr, pp, [&](PhotonList& chunk) { store.splat(chunk); });
-            build = store.finish();
-            const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            trace_s = total - build.build_s;  // build_s = voxelize + splat
-          }
-        } else {
-          if (cached_emitted != run.emitted) {
-            photons = trace_photon_list(scene, tr, pp, &photon_stats);
-            cached_emitted = run.emitted;
-          }
-          trace_s = photon_stats.seconds;
-          build = store.build(scene, photons, params);
-        }
-        if (cfg.render == RenderKind::direct_visualization || cfg.render == RenderKind::final_gather) {
-          GatherParams gp;
-          gp.mode = cfg.render == RenderKind::final_gather ? RenderMode::final_gather : RenderMode::direct_visualization;
-          gp.width = width;
-          gp.height = height;
-          gp.spp = cfg.spp;
-          gp.gather_rays = cfg.gather_rays;
-          gp.direct_samples = cfg.direct_samples;
-          gp.seed = cfg.seed;
-          gp.threads = threads;
-          img = render_gather(scene, tr, store, gp, &gstats);
-        }
-      });
-    });
-    if (cfg.render == RenderKind::reference && reference) img = *reference;
-    std::map<std::string, std::string> row;
-    ImageError err;
-    std::string image_rel;
-    if (img.width > 0) {
-      const std::string stem = "images/" + std::to_string(run.index) + "_" + run.store;
-      write_exr(img, out + "/" + stem + ".exr");
-      write_png(img, out + "/" + stem + ".png");
-      image_rel = stem + ".png";
-      if (reference) {
-        err = image_error(downscale(img, cfg.reference_downscale), *reference, mask);
-        row["rmse"] = fmt(err.rmse);
-        row["relmse"] = fmt(err.relmse);
-        row["smape"] = fmt(err.smape);
-      }
-    }
-    if (!ref_points.empty()) {
-      with_store(any, [&](auto& store, auto&) {
-        StoreError se = store_error(store, ref_points);
-        row["store_relmse"] = fmt(se.relmse);
-        row["store_bias_interior"] = fmt(se.bias_interior);
-        row["store_bias_edges"] = fmt(se.bias_edges);
-      });
-    }
-    row["experiment"] = cfg.name;
-    row["scene"] = scene_name;
-    row["store"] = run.store;
-    row["engine"] = engine_of(run);
-    row["params"] = run.params_text;
-    row["pipeline"] = run.pipeline;
-    row["seed"] = std::to_string(cfg.seed);
-    row["threads"] = std::to_string(threads);
-    row["commit"] = commit;
-    row["machine"] = machine;
-    row["config"] = fs::relative(fs::absolute(cfg.path), root).string();
-    row["run_index"] = std::to_string(run.index);
-    row["repeat"] = std::to_string(run.repeat);
-    row["tracer"] = cfg.tracer;
-    row["render_mode"] = cfg.render == RenderKind::final_gather ? "final_gather"
-                         : cfg.render == RenderKind::reference ? "reference"
-                         : cfg.render == RenderKind::none      ? "none"
-                                                               : "direct_visualization";
-    row["width"] = std::to_string(width);
-    row["height"] = std::to_string(height);
-    row["spp"] = std::to_string(cfg.spp);
-    row["gather_rays"] = std::to_string(cfg.render == RenderKind::final_gather ? cfg.gather_rays : 0);
-    row["photons_emitted"] = std::to_string(run.emitted);
-    row["photons_stored"] = std::to_string(build.photons_stored);
-    row["trace_s"] = fmt(trace_s);
-    row["build_s"] = fmt(build.build_s);
-    row["render_s"] = fmt(gstats.render_s);
-    row["queries"] = std::to_string(gstats.queries);
-    row["ns_per_query"] = fmt(gstats.ns_per_query());
-    row["memory_bytes"] = std::to_string(build.memory_bytes);
-    row["reference"] = reference ? fs::proximate(reference_path, root).string() : "";
-    row["image"] = image_rel;
-    row["detail"] = build.detail;
+    const RunResult r = execute(s, run, any, tracer);
+    const auto row = record(s, run, any, r);
     csv.add(row);
     csv.write(csv_path);
     std::printf("%-4zu %-15s %-22.22s %9zu %9zu %8.2f %8.2f %8.2f %9.0f %10.1f %8s\n", run.index, run.store.c_str(),
-                run.params_text.c_str(), run.emitted, build.photons_stored, trace_s, build.build_s, gstats.render_s,
-                gstats.ns_per_query(), build.memory_bytes / 1048576.0, row.count("relmse") ? row["relmse"].c_str() : "-");
+                run.params_text.c_str(), run.emitted, r.build.photons_stored, r.trace_s, r.build.build_s,
+                r.gather.render_s, r.gather.ns_per_query(), r.build.memory_bytes / 1048576.0,
+                row.count("relmse") ? row.at("relmse").c_str() : "-");
     std::fflush(stdout);
     sweep.add(1);
   }
@@ -256,11 +308,21 @@ int main(int argc, char** argv) {
   Args a;
   auto usage = [] {
     std::fprintf(stderr,
-                 "usage: run_experiment CONFIG.toml [--set key=value ...] [--out DIR] [--threads N] [--quick] [--shard I/N]\n");
+                 "usage: run_experiment CONFIG.toml [--set key=value ...] [--out DIR] [--threads N] [--quick] [--shard I/N]\n"
+                 "       run_experiment --describe STORE   (its parameters: type, default, valid values, meaning)\n");
     return 2;
   };
   for (int i = 1; i < argc; ++i) {
     std::string s = argv[i];
+    if (s == "--describe" && i + 1 < argc) {
+      try {
+        std::printf("%s\n%s", argv[i + 1], describe_params(argv[i + 1]).c_str());
+        return 0;
+      } catch (const ParamError& e) {
+        std::fprintf(stderr, "run_experiment: --describe: %s\n", e.what());
+        return 2;
+      }
+    }
     if (s == "--set" && i + 1 < argc) a.sets.push_back(argv[++i]);
     else if (s == "--out" && i + 1 < argc) a.out = argv[++i];
     else if (s == "--threads" && i + 1 < argc) a.threads = std::atoi(argv[++i]);

@@ -9,6 +9,20 @@ def detail(row, key):
     return None
 
 
+def param(row, name):
+    """A store parameter of a row as a number: its param_<name> column (every parameter has one,
+    defaults included). Rows written before those columns existed carry only the packed
+    `params` text, which is parsed as k=v;k=v."""
+    text = row.get("param_" + name)
+    if text is None:
+        packed = dict(p.split("=", 1) for p in (row.get("params") or "").split(";") if "=" in p)
+        text = packed.get(name)
+    if text in (None, ""):
+        return None
+    value = float(text)
+    return int(value) if value.is_integer() else value
+
+
 def depth_sweep_points(data):
     """[(depth, splat photons/s, voxelize_s, ns_per_query)] sorted by depth, the best of each
     depth's repeats (fastest splat, voxelization and query each: the VM's speed drifts)."""
@@ -17,7 +31,7 @@ def depth_sweep_points(data):
         splat_s = detail(r, "splat_s")
         if not splat_s:
             continue
-        depth = int(r["params"].split("depth=")[1].split(";")[0])
+        depth = param(r, "depth")
         point = (int(r["photons_stored"]) / splat_s, detail(r, "voxelize_s"), float(r["ns_per_query"]))
         old = best.get(depth)
         best[depth] = point if old is None else (max(old[0], point[0]), min(old[1], point[1]), min(old[2], point[2]))

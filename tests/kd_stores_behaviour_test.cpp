@@ -107,11 +107,9 @@ TEST(KdStoresBehaviour, PhotonsAndStoresAreBitIdenticalForOneAndTwoThreads) {
   std::vector<vec3> pts;
   for (const auto& sp : area_samples(scene, 500, 1)) pts.push_back(scene.point(sp.prim, sp.u, sp.v));
   KdPrecomputedParams p;
-  p.knn.threads = 1;
   KdPrecomputedStore a, b;
-  a.build(scene, one, p);
-  p.knn.threads = 2;
-  b.build(scene, two, p);
+  a.build(scene, one, p, BuildContext{1});
+  b.build(scene, two, p, BuildContext{2});
   auto ea = answers(a, pts), eb = answers(b, pts);
   EXPECT_EQ(0, std::memcmp(ea.data(), eb.data(), ea.size() * sizeof(Rgb)));
 }

@@ -46,7 +46,7 @@ TEST(OctreeHardCases, PhotonsExactlyOnCellFacesEdgesAndCornersSplatLikeAnyOther)
       photons.push_back(Photon{vec3(x, 0.0f, z), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
       photons.push_back(Photon{vec3(x + 0.5f * side, 0.0f, z), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1.0f), 0});
     }
-  s.splat(photons);
+  s.add_photons(photons);
   s.finish();
   EXPECT_EQ(s.lost_photons(), 0u);
   const auto& pts = s.octree().surface_points();
@@ -178,7 +178,7 @@ TEST(OctreeHardCases, MillionsOfPhotonsInOneVoxelMatchDoublePrecision) {
       const vec3 pos = target + vec3(rng.uniform() - 0.5f, 0.0f, rng.uniform() - 0.5f) * 0.02f;
       batch.push_back(Photon{pos, vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1e-6f * (1 + i % 7)), 0});
     }
-    s.splat(batch);
+    s.add_photons(batch);
   }
   s.finish();
   std::uint32_t e = s.octree().leaf_entry(target);
@@ -242,18 +242,16 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   auto photons = trace_photon_list(scene, tracer, pp);
   OctreeSplatParams p;
   p.depth = 7;
-  p.threads = 1;
   OctreeSplatStore a, b, streamed;
-  a.build(scene, photons, p);
-  p.threads = 2;
-  b.build(scene, photons, p);
+  a.build(scene, photons, p, BuildContext{1});
+  b.build(scene, photons, p, BuildContext{2});
   ASSERT_EQ(a.voxel_count(), b.voxel_count());
   for (std::size_t v = 0; v < a.voxel_count(); ++v) ASSERT_EQ(a.voxel_irradiance(v), b.voxel_irradiance(v)) << v;
   // The paper's pipeline: splat chunk by chunk while tracing, no photon list.
-  streamed.prepare(scene, p);
+  streamed.prepare(scene, p, BuildContext{2});
   PhotonList seen;
   trace_photons(scene, tracer, pp, [&](PhotonList& chunk) {
-    streamed.splat(chunk);
+    streamed.add_photons(chunk);
     seen.insert(seen.end(), chunk.begin(), chunk.end());
   });
   ASSERT_EQ(seen.size(), photons.size());

@@ -17,13 +17,8 @@ struct Result {
 };
 
 Result run_tool(const std::string& args, const std::string& dir) {
-  setenv("OCTGI_REFERENCE_CACHE", dir.c_str(), 1);  // keep test references out of results/
-  std::string cmd = std::string(OCTGI_BINARY_DIR) + "/run_experiment " + args + " >" + dir + "/out.txt 2>" + dir + "/err.txt";
-  int rc = std::system(cmd.c_str());
-  std::ifstream in(dir + "/err.txt");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WEXITSTATUS(rc), ss.str()};
+  const test::ToolResult r = test::run_tool("run_experiment", args, dir);
+  return {r.code, r.err};
 }
 
 std::string config_text(const std::string& runs, const std::string& scene = "") {
@@ -55,6 +50,29 @@ TEST(RunExperiment, WrongParameterTypeNamesFileLineAndKey) {
                       "c.toml:14: run.params.depth: parameter 'depth' expects an integer");
 }
 
+TEST(RunExperiment, OutOfRangeParameterIsRefusedAtLoadWithItsLine) {
+  expect_config_error("[[run]]\nstore = \"octree_splat\"\nparams = { depth = 30 }\n",
+                      "c.toml:14: run.params.depth: parameter 'depth' must lie in [1, 20], got 30");
+}
+
+TEST(RunExperiment, IntegerThatWouldWrapIsRefusedNotTruncated) {
+  // 4294967346 as a 32-bit int is 50: it must be refused, not run as k = 50.
+  expect_config_error("[[run]]\nstore = \"kd_knn\"\nparams = { k = [50, 4294967346] }\n",
+                      "c.toml:14: run.params.k: parameter 'k' must lie in [1, 1e+06], got 4294967346");
+}
+
+TEST(RunExperiment, NonFiniteOrTooLargeFloatParameterIsRefused) {
+  expect_config_error("[[run]]\nstore = \"octree_splat\"\nparams = { filter_width = inf }\n",
+                      "c.toml:14: run.params.filter_width: parameter 'filter_width' must be finite");
+  expect_config_error("[[run]]\nstore = \"kd_knn\"\nparams = { cone_k = nan }\n",
+                      "c.toml:14: run.params.cone_k: parameter 'cone_k' must be finite");
+}
+
+TEST(RunExperiment, StreamPipelineNeedsAStreamingStore) {
+  expect_config_error("[[run]]\nstore = \"kd_knn\"\npipeline = \"stream\"\n",
+                      "c.toml:14: run.pipeline: 'stream' needs a store that takes photons while they are traced");
+}
+
 TEST(RunExperiment, MissingSceneNamesFileLineAndKey) {
   expect_config_error("[[run]]\nstore = \"kd_knn\"\n", "c.toml:2: scene: scene file '/no/such/scene.toml' not found",
                       "/no/such/scene.toml");
@@ -65,25 +83,6 @@ TEST(RunExperiment, MissingConfigFileIsOneLine) {
   Result r = run_tool(dir + "/none.toml", dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("none.toml: file: cannot open"), std::string::npos) << r.err;
-}
-
-std::vector<std::vector<std::string>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::vector<std::string>> out;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::string cell;
-    bool quoted = false;
-    for (char c : line) {
-      if (c == '"') quoted = !quoted;
-      else if (c == ',' && !quoted) cells.push_back(cell), cell.clear();
-      else cell += c;
-    }
-    cells.push_back(cell);
-    out.push_back(cells);
-  }
-  return out;
 }
 
 TEST(RunExperiment, MergedShardsEqualTheSingleRunExceptTimes) {
@@ -98,7 +97,7 @@ TEST(RunExperiment, MergedShardsEqualTheSingleRunExceptTimes) {
   std::string merge = std::string(OCTGI_SOURCE_DIR) + "/scripts/merge_results " + dir + "/merged.csv " + dir +
                       "/s1/runs.csv " + dir + "/s0/runs.csv > /dev/null";
   ASSERT_EQ(std::system(merge.c_str()), 0);
-  auto a = read_csv(dir + "/all/runs.csv"), b = read_csv(dir + "/merged.csv");
+  auto a = test::read_csv(dir + "/all/runs.csv"), b = test::read_csv(dir + "/merged.csv");
   ASSERT_EQ(a.size(), 7u);  // header + 6 runs
   ASSERT_EQ(a.size(), b.size());
   const std::vector<std::string> times = {"trace_s", "build_s", "render_s", "ns_per_query", "detail", "threads"};

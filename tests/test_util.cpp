@@ -1,9 +1,53 @@
 #include "tests/test_util.h"
 
+#include <algorithm>
+#include <cstdlib>
 #include <map>
+#include <sstream>
 #include <vector>
 
 namespace octgi::test {
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+ToolResult run_tool(const std::string& program, const std::string& args, const std::string& dir) {
+  setenv("OCTGI_REFERENCE_CACHE", dir.c_str(), 1);
+  const std::string cmd = std::string(OCTGI_BINARY_DIR) + "/" + program + " " + args + " >" + dir + "/out.txt 2>" + dir +
+                          "/err.txt";
+  const int rc = std::system(cmd.c_str());
+  return {WEXITSTATUS(rc), slurp(dir + "/out.txt"), slurp(dir + "/err.txt")};
+}
+
+std::vector<std::vector<std::string>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) cells.push_back(cell), cell.clear();
+      else cell += c;
+    }
+    cells.push_back(cell);
+    out.push_back(cells);
+  }
+  return out;
+}
+
+int column(const std::vector<std::string>& header, const std::string& name) {
+  auto it = std::find(header.begin(), header.end(), name);
+  return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+}
 
 void add_icosphere(Scene& s, vec3 c, float r, int levels, std::uint32_t mat) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "tracer/core/rng.h"
 #include "tracer/scene/scene.h"
@@ -30,6 +31,19 @@ inline std::string write_file(const std::string& dir, const std::string& name, c
   std::ofstream(path, std::ios::binary) << text;
   return path;
 }
+
+// A built program of this project run with args (a shell string), with its exit code, stdout and
+// stderr; reference images go to `dir` (OCTGI_REFERENCE_CACHE), never into results/.
+struct ToolResult {
+  int code;
+  std::string out, err;
+};
+ToolResult run_tool(const std::string& program, const std::string& args, const std::string& dir);
+
+// A CSV file as rows of cells (quoted cells may hold commas); the header is row 0.
+std::vector<std::vector<std::string>> read_csv(const std::string& path);
+// Index of column `name` in a CSV header, or -1.
+int column(const std::vector<std::string>& header, const std::string& name);
 
 // Appends an axis-aligned or arbitrary quad (a, b, c, d in order) as two triangles.
 inline void add_quad(Scene& s, vec3 a, vec3 b, vec3 c, vec3 d, std::uint32_t mat) {

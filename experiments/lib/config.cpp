@@ -1,46 +1,18 @@
 // Experiment config parsing and sweep expansion; see config.h.
 #include "experiments/lib/config.h"
 
-#include <toml++/toml.h>
-
+#include <algorithm>
 #include <filesystem>
+#include <sstream>
 
 #include "tracer/accel/tracer.h"
 #include "tracer/core/error.h"
+#include "tracer/scene/toml_input.h"
 
 namespace octgi {
 namespace {
 
-struct Ctx {
-  std::string file;
-  long line(const toml::node& n) const { return static_cast<long>(n.source().begin.line); }
-  [[noreturn]] void fail(const toml::node& n, const std::string& key, const std::string& what) const {
-    throw InputError(file, line(n), key, what);
-  }
-  void only(const toml::table& t, std::initializer_list<std::string_view> keys, const std::string& where) const {
-    for (auto&& [k, v] : t) {
-      bool ok = false;
-      for (auto a : keys) ok |= k.str() == a;
-      if (!ok) fail(v, (where.empty() ? "" : where + ".") + std::string(k.str()), "unknown key");
-    }
-  }
-  long long integer(const toml::node& n, const std::string& key, long long lo, long long hi) const {
-    if (!n.is_integer()) fail(n, key, "expected an integer");
-    long long v = *n.value<long long>();
-    if (v < lo || v > hi) fail(n, key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return v;
-  }
-  std::string string(const toml::node& n, const std::string& key) const {
-    if (!n.is_string()) fail(n, key, "expected a string");
-    return *n.value<std::string>();
-  }
-  bool boolean(const toml::node& n, const std::string& key) const {
-    if (!n.is_boolean()) fail(n, key, "expected true or false");
-    return *n.value<bool>();
-  }
-};
-
-ParamValue to_param(const Ctx& ctx, const toml::node& n, const std::string& key) {
+ParamValue to_param(const TomlInput& ctx, const toml::node& n, const std::string& key) {
   ParamValue v;
   v.line = ctx.line(n);
   if (n.is_integer()) v.value = *n.value<long long>();
@@ -76,157 +48,172 @@ void apply_override(toml::table& root, const std::string& text) {
   }
 }
 
-}  // namespace
-
-ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
-  Ctx ctx{path};
-  toml::table root;
+toml::table parse_config_file(const std::string& path) {
   try {
-    root = toml::parse_file(path);
+    return toml::parse_file(path);
   } catch (const toml::parse_error& e) {
     if (!std::filesystem::exists(path)) throw InputError(path, 0, "file", "cannot open (missing or unreadable)");
     throw InputError(path, static_cast<long>(e.source().begin.line), "toml", std::string(e.description()));
   }
-  for (const auto& o : overrides) apply_override(root, o);
-  ctx.only(root, {"experiment", "description", "scene", "seed", "threads", "tracer", "photons", "render", "reference", "store_error", "run", "output"}, "");
-  ExperimentConfig c;
-  c.path = path;
-  const std::string dir = std::filesystem::path(path).parent_path().string();
-  auto need = [&](const toml::table& t, const char* key, const std::string& where) -> const toml::node& {
-    const toml::node* n = t.get(key);
-    if (!n) throw InputError(path, ctx.line(t), where.empty() ? key : where + "." + key, "missing");
-    return *n;
-  };
-  c.name = ctx.string(need(root, "experiment", ""), "experiment");
-  std::string scene = ctx.string(need(root, "scene", ""), "scene");
+}
+
+void read_top(const TomlInput& in, const toml::table& root, ExperimentConfig& c) {
+  const std::string dir = std::filesystem::path(c.path).parent_path().string();
+  c.name = in.string(in.need(root, "experiment", ""), "experiment");
+  const std::string scene = in.string(in.need(root, "scene", ""), "scene");
   c.scene_path = (!scene.empty() && scene[0] == '/') ? scene : (dir.empty() ? scene : dir + "/" + scene);
-  if (!std::filesystem::exists(c.scene_path)) ctx.fail(*root.get("scene"), "scene", "scene file '" + c.scene_path + "' not found");
-  c.seed = static_cast<std::uint64_t>(ctx.integer(need(root, "seed", ""), "seed", 0, (1ll << 62)));
-  if (const toml::node* n = root.get("threads")) c.threads = static_cast<int>(ctx.integer(*n, "threads", 0, 1024));
+  if (!std::filesystem::exists(c.scene_path)) in.fail(*root.get("scene"), "scene", "scene file '" + c.scene_path + "' not found");
+  c.seed = static_cast<std::uint64_t>(in.integer(in.need(root, "seed", ""), "seed", 0, (1ll << 62)));
+  if (const toml::node* n = root.get("threads")) c.threads = static_cast<int>(in.integer(*n, "threads", 0, 1024));
   if (const toml::node* n = root.get("tracer")) {
-    c.tracer = ctx.string(*n, "tracer");
-    bool ok = false;
-    for (const auto& t : tracer_names()) ok |= t == c.tracer;
-    if (!ok) ctx.fail(*n, "tracer", "unknown tracer '" + c.tracer + "' (valid: kd_wald, kd_mt, embree)");
+    c.tracer = in.string(*n, "tracer");
+    const auto& names = tracer_names();
+    if (std::find(names.begin(), names.end(), c.tracer) == names.end())
+      in.fail(*n, "tracer", "unknown tracer '" + c.tracer + "' (valid: kd_wald, kd_mt, embree)");
   }
-  if (const toml::node* n = root.get("output")) c.output_dir = ctx.string(*n, "output");
+  if (const toml::node* n = root.get("output")) c.output_dir = in.string(*n, "output");
+}
 
-  std::vector<std::size_t> emitted;
+std::vector<std::size_t> read_emitted(const TomlInput& in, const toml::table& root) {
   const toml::table* photons = root["photons"].as_table();
-  if (!photons) throw InputError(path, 0, "photons", "missing [photons] table");
-  ctx.only(*photons, {"emitted"}, "photons");
-  const toml::node& em = need(*photons, "emitted", "photons");
+  if (!photons) throw InputError(in.file, 0, "photons", "missing [photons] table");
+  in.only(*photons, {"emitted"}, "photons");
+  const toml::node& em = in.need(*photons, "emitted", "photons");
+  std::vector<std::size_t> emitted;
   if (const toml::array* a = em.as_array()) {
-    for (const toml::node& x : *a) emitted.push_back(static_cast<std::size_t>(ctx.integer(x, "photons.emitted", 1, 2000000000)));
-    if (emitted.empty()) ctx.fail(em, "photons.emitted", "empty list");
+    for (const toml::node& x : *a) emitted.push_back(static_cast<std::size_t>(in.integer(x, "photons.emitted", 1, 2000000000)));
+    if (emitted.empty()) in.fail(em, "photons.emitted", "empty list");
   } else {
-    emitted.push_back(static_cast<std::size_t>(ctx.integer(em, "photons.emitted", 1, 2000000000)));
+    emitted.push_back(static_cast<std::size_t>(in.integer(em, "photons.emitted", 1, 2000000000)));
   }
+  return emitted;
+}
 
+void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig& c) {
   if (const toml::table* r = root["render"].as_table()) {
-    ctx.only(*r, {"mode", "width", "height", "spp", "gather_rays", "direct_samples"}, "render");
+    in.only(*r, {"mode", "width", "height", "spp", "gather_rays", "direct_samples"}, "render");
     if (const toml::node* n = r->get("mode")) {
-      std::string m = ctx.string(*n, "render.mode");
+      const std::string m = in.string(*n, "render.mode");
       if (m == "direct_visualization") c.render = RenderKind::direct_visualization;
       else if (m == "final_gather") c.render = RenderKind::final_gather;
       else if (m == "reference") c.render = RenderKind::reference;
       else if (m == "none") c.render = RenderKind::none;
-      else ctx.fail(*n, "render.mode", "unknown mode '" + m + "' (valid: direct_visualization, final_gather, reference, none)");
+      else in.fail(*n, "render.mode", "unknown mode '" + m + "' (valid: direct_visualization, final_gather, reference, none)");
     }
-    if (const toml::node* n = r->get("width")) c.width = static_cast<int>(ctx.integer(*n, "render.width", 1, 16384));
-    if (const toml::node* n = r->get("height")) c.height = static_cast<int>(ctx.integer(*n, "render.height", 1, 16384));
-    if (const toml::node* n = r->get("spp")) c.spp = static_cast<int>(ctx.integer(*n, "render.spp", 1, 1 << 20));
-    if (const toml::node* n = r->get("gather_rays")) c.gather_rays = static_cast<int>(ctx.integer(*n, "render.gather_rays", 0, 1 << 16));
-    if (const toml::node* n = r->get("direct_samples")) c.direct_samples = static_cast<int>(ctx.integer(*n, "render.direct_samples", 0, 1 << 16));
+    if (const toml::node* n = r->get("width")) c.width = static_cast<int>(in.integer(*n, "render.width", 1, 16384));
+    if (const toml::node* n = r->get("height")) c.height = static_cast<int>(in.integer(*n, "render.height", 1, 16384));
+    if (const toml::node* n = r->get("spp")) c.spp = static_cast<int>(in.integer(*n, "render.spp", 1, 1 << 20));
+    if (const toml::node* n = r->get("gather_rays")) c.gather_rays = static_cast<int>(in.integer(*n, "render.gather_rays", 0, 1 << 16));
+    if (const toml::node* n = r->get("direct_samples")) c.direct_samples = static_cast<int>(in.integer(*n, "render.direct_samples", 0, 1 << 16));
   }
   if (const toml::table* r = root["reference"].as_table()) {
-    ctx.only(*r, {"enabled", "spp", "downscale"}, "reference");
-    if (const toml::node* n = r->get("enabled")) c.reference_enabled = ctx.boolean(*n, "reference.enabled");
-    if (const toml::node* n = r->get("spp")) c.reference_spp = static_cast<int>(ctx.integer(*n, "reference.spp", 1, 1 << 20));
-    if (const toml::node* n = r->get("downscale")) c.reference_downscale = static_cast<int>(ctx.integer(*n, "reference.downscale", 1, 64));
+    in.only(*r, {"enabled", "spp", "downscale"}, "reference");
+    if (const toml::node* n = r->get("enabled")) c.reference_enabled = in.boolean(*n, "reference.enabled");
+    if (const toml::node* n = r->get("spp")) c.reference_spp = static_cast<int>(in.integer(*n, "reference.spp", 1, 1 << 20));
+    if (const toml::node* n = r->get("downscale")) c.reference_downscale = static_cast<int>(in.integer(*n, "reference.downscale", 1, 64));
   }
-
   if (const toml::table* r = root["store_error"].as_table()) {
-    ctx.only(*r, {"points", "samples"}, "store_error");
-    if (const toml::node* n = r->get("points")) c.store_error_points = static_cast<int>(ctx.integer(*n, "store_error.points", 0, 1 << 20));
-    if (const toml::node* n = r->get("samples")) c.store_error_samples = static_cast<int>(ctx.integer(*n, "store_error.samples", 1, 1 << 20));
+    in.only(*r, {"points", "samples"}, "store_error");
+    if (const toml::node* n = r->get("points")) c.store_error_points = static_cast<int>(in.integer(*n, "store_error.points", 0, 1 << 20));
+    if (const toml::node* n = r->get("samples")) c.store_error_samples = static_cast<int>(in.integer(*n, "store_error.samples", 1, 1 << 20));
   }
+}
+
+// make_store checks names, types and declared ranges; its ParamError becomes a config error.
+void check_params(const TomlInput& in, const std::string& store, const ParamMap& params, long run_line) {
+  try {
+    make_store(store, params);
+  } catch (const ParamError& e) {
+    throw InputError(in.file, e.line ? e.line : run_line, "run.params." + e.key, e.what());
+  }
+}
+
+// One [[run]]: its parameter lists expand into their cartesian product, for each emitted
+// count, each combination `repeats` times; every combination is validated here, at load.
+void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std::size_t>& emitted,
+                ExperimentConfig& c) {
+  const toml::table* r = rn.as_table();
+  if (!r) in.fail(rn, "run", "expected a table");
+  in.only(*r, {"store", "params", "repeats", "pipeline"}, "run");
+  const std::string store = in.string(in.need(*r, "store", "run"), "run.store");
+  const auto& names = store_names();
+  if (std::find(names.begin(), names.end(), store) == names.end())
+    in.fail(*r->get("store"), "run.store", "unknown store '" + store + "' (valid: " + store_names_text() + ")");
+  std::string pipeline = "list";
+  if (const toml::node* n = r->get("pipeline")) {
+    pipeline = in.string(*n, "run.pipeline");
+    if (pipeline != "list" && pipeline != "stream") in.fail(*n, "run.pipeline", "expected 'list' or 'stream'");
+    if (pipeline == "stream" && !store_streams(store))
+      in.fail(*n, "run.pipeline", "'stream' needs a store that takes photons while they are traced; '" + store + "' does not");
+  }
+  int repeats = 1;
+  if (const toml::node* n = r->get("repeats")) repeats = static_cast<int>(in.integer(*n, "run.repeats", 1, 1000));
+  // Parameter axes: scalars are one-element lists.
+  std::vector<std::pair<std::string, std::vector<ParamValue>>> axes;
+  if (const toml::node* pn = r->get("params")) {
+    const toml::table* pt = pn->as_table();
+    if (!pt) in.fail(*pn, "run.params", "expected a table");
+    for (auto&& [k, v] : *pt) {
+      const std::string key = "run.params." + std::string(k.str());
+      std::vector<ParamValue> values;
+      if (const toml::array* a = v.as_array()) {
+        for (const toml::node& x : *a) values.push_back(to_param(in, x, key));
+        if (values.empty()) in.fail(v, key, "empty list");
+      } else {
+        values.push_back(to_param(in, v, key));
+      }
+      axes.push_back({std::string(k.str()), values});
+    }
+  }
+  std::vector<std::size_t> pos(axes.size(), 0);
+  for (std::size_t e : emitted) {
+    for (;;) {
+      ExpandedRun x;
+      x.store = store;
+      x.pipeline = pipeline;
+      x.emitted = e;
+      x.line = in.line(rn);
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        x.params[axes[a].first] = axes[a].second[pos[a]];
+        x.params_text += (x.params_text.empty() ? "" : ";") + axes[a].first + "=" + axes[a].second[pos[a]].text();
+      }
+      check_params(in, store, x.params, x.line);
+      for (int rep = 0; rep < repeats; ++rep) {
+        x.repeat = rep;
+        x.index = c.runs.size();
+        c.runs.push_back(x);
+      }
+      std::size_t a = 0;
+      while (a < axes.size() && ++pos[a] == axes[a].second.size()) pos[a++] = 0;
+      if (a == axes.size()) break;
+    }
+  }
+}
+
+}  // namespace
+
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  const TomlInput in{path};
+  toml::table root = parse_config_file(path);
+  for (const auto& o : overrides) apply_override(root, o);
+  in.only(root, {"experiment", "description", "scene", "seed", "threads", "tracer", "photons", "render", "reference",
+                 "store_error", "run", "output"}, "");
+  ExperimentConfig c;
+  c.path = path;
+  read_top(in, root, c);
+  const std::vector<std::size_t> emitted = read_emitted(in, root);
+  read_render(in, root, c);
   const toml::array* runs = root["run"].as_array();
   if (!runs || runs->empty()) throw InputError(path, 0, "run", "no [[run]] entries");
-  std::size_t index = 0;
-  for (const toml::node& rn : *runs) {
-    const toml::table* r = rn.as_table();
-    if (!r) ctx.fail(rn, "run", "expected a table");
-    ctx.only(*r, {"store", "params", "repeats", "pipeline"}, "run");
-    std::string store = ctx.string(need(*r, "store", "run"), "run.store");
-    const auto& names = store_names();
-    if (std::find(names.begin(), names.end(), store) == names.end()) {
-      std::string valid;
-      for (const auto& n : names) valid += (valid.empty() ? "" : ", ") + n;
-      ctx.fail(*r->get("store"), "run.store", "unknown store '" + store + "' (valid: " + valid + ")");
-    }
-    std::string pipeline = "list";
-    if (const toml::node* n = r->get("pipeline")) {
-      pipeline = ctx.string(*n, "run.pipeline");
-      if (pipeline != "list" && pipeline != "stream") ctx.fail(*n, "run.pipeline", "expected 'list' or 'stream'");
-      if (pipeline == "stream" && store != "octree_splat") ctx.fail(*n, "run.pipeline", "'stream' is for octree_splat only");
-    }
-    int repeats = 1;
-    if (const toml::node* n = r->get("repeats")) repeats = static_cast<int>(ctx.integer(*n, "run.repeats", 1, 1000));
-    // Parameter axes: scalars are one-element lists.
-    std::vector<std::pair<std::string, std::vector<ParamValue>>> axes;
-    if (const toml::node* pn = r->get("params")) {
-      const toml::table* pt = pn->as_table();
-      if (!pt) ctx.fail(*pn, "run.params", "expected a table");
-      for (auto&& [k, v] : *pt) {
-        std::vector<ParamValue> values;
-        if (const toml::array* a = v.as_array()) {
-          for (const toml::node& x : *a) values.push_back(to_param(ctx, x, "run.params." + std::string(k.str())));
-          if (values.empty()) ctx.fail(v, "run.params." + std::string(k.str()), "empty list");
-        } else {
-          values.push_back(to_param(ctx, v, "run.params." + std::string(k.str())));
-        }
-        axes.push_back({std::string(k.str()), values});
-      }
-    }
-    // Validate names and types once, on the first combination.
-    {
-      ParamMap first;
-      for (auto& [k, vals] : axes) first[k] = vals[0];
-      try {
-        make_store(store, first);
-      } catch (const ParamError& e) {
-        throw InputError(path, e.line ? e.line : ctx.line(rn), "run.params." + e.key, e.what());
-      }
-    }
-    std::vector<std::size_t> pos(axes.size(), 0);
-    for (std::size_t e : emitted) {
-      for (;;) {
-        ExpandedRun x;
-        x.store = store;
-        x.pipeline = pipeline;
-        x.emitted = e;
-        x.line = ctx.line(rn);
-        for (std::size_t a = 0; a < axes.size(); ++a) {
-          x.params[axes[a].first] = axes[a].second[pos[a]];
-          x.params_text += (x.params_text.empty() ? "" : ";") + axes[a].first + "=" + axes[a].second[pos[a]].text();
-        }
-        try {
-          make_store(store, x.params);
-        } catch (const ParamError& err) {
-          throw InputError(path, err.line ? err.line : x.line, "run.params." + err.key, err.what());
-        }
-        for (int rep = 0; rep < repeats; ++rep) {
-          x.repeat = rep;
-          x.index = index++;
-          c.runs.push_back(x);
-        }
-        std::size_t a = 0;
-        while (a < axes.size() && ++pos[a] == axes[a].second.size()) pos[a++] = 0;
-        if (a == axes.size()) break;
-      }
-    }
-  }
+  for (const toml::node& rn : *runs) expand_run(in, rn, emitted, c);
+  // The copy kept beside the results: overrides applied, the scene as an absolute path (the copy
+  // lives elsewhere than the config it came from).
+  root.insert_or_assign("scene", std::filesystem::absolute(c.scene_path).lexically_normal().string());
+  std::ostringstream effective;
+  effective << "# " << path << (overrides.empty() ? "" : " with --set");
+  for (const auto& o : overrides) effective << " " << o;
+  effective << "\n" << root << "\n";
+  c.effective_toml = effective.str();
   return c;
 }
 

@@ -33,6 +33,7 @@ struct ExperimentConfig {
   int reference_spp = 256, reference_downscale = 1;
   int store_error_points = 0, store_error_samples = 256;  // [store_error]: 0 points = off
   std::string output_dir;
+  std::string effective_toml;  // the config as run (overrides applied), kept beside its results
   std::vector<ExpandedRun> runs;
 };
 

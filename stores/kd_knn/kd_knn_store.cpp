@@ -65,19 +65,9 @@ KdKnnStore::~KdKnnStore() = default;
 KdKnnStore::KdKnnStore(KdKnnStore&&) noexcept = default;
 KdKnnStore& KdKnnStore::operator=(KdKnnStore&&) noexcept = default;
 
-void validate(const KdKnnParams& p) {
-  bool ok = false;
-  parse_kernel(p.filter, ok);
-  if (!ok) throw std::invalid_argument("filter '" + p.filter + "' (valid: biweight, cone)");
-  if (p.engine != "own" && p.engine != "nanoflann" && p.engine != "flann")
-    throw std::invalid_argument("engine '" + p.engine + "' (valid: own, nanoflann, flann)");
-  if (p.k < 1) throw std::invalid_argument("k must be at least 1");
-  if (p.filter == "cone" && p.cone_k < 1.0f) throw std::invalid_argument("cone_k must be at least 1");
-  if (p.max_radius < 0.0f) throw std::invalid_argument("max_radius must be non-negative");
-}
-
-BuildStats KdKnnStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
-  validate(params);
+BuildStats KdKnnStore::build(const Scene& scene, const PhotonList& photons, const Params& params,
+                             const BuildContext& ctx) {
+  validate_params(params);
   auto t0 = std::chrono::steady_clock::now();
   params_ = params;
   bool ok;
@@ -85,7 +75,7 @@ BuildStats KdKnnStore::build(const Scene& scene, const PhotonList& photons, cons
   const float radius = knn_radius(scene, params);
   max_d2_ = radius * radius;
   engine_ = params.engine == "own" ? 0 : params.engine == "nanoflann" ? 1 : 2;
-  const int threads = params.threads > 0 ? params.threads : default_threads();
+  const int threads = ctx.thread_count();
   big_vector<vec3> pts(photons.size());
   for (std::size_t i = 0; i < photons.size(); ++i) pts[i] = photons[i].position;
   external_.reset();

@@ -17,25 +17,23 @@
 namespace octgi {
 
 struct KdKnnParams {
-  int k = 50;                      //!< neighbours per estimate
-  std::string filter = "biweight"; //!< biweight (the paper's K) or cone
-  float cone_k = 1.1f;             //!< cone filter slope (Jensen's k >= 1)
-  float max_radius = 0.0f;         //!< search radius cap in scene units; 0: 5% of the scene diagonal
-  float normal_cos = 0.5f;         //!< keep photons with dot(photon normal, query normal) above this
-  int min_photons = 8;             //!< fewer accepted photons: return black
-  std::string engine = "own";      //!< own | nanoflann | flann
-  int threads = 0;                 //!< build threads, 0: all cores
+  int k = 50;
+  std::string filter = "biweight";
+  float cone_k = 1.1f;
+  float max_radius = 0.0f;
+  float normal_cos = 0.5f;
+  int min_photons = 8;
+  std::string engine = "own";
 
   template <class V>
   void visit(V& v) {
-    v("k", k, "neighbours per estimate");
-    v("filter", filter, "biweight | cone");
-    v("cone_k", cone_k, "cone filter slope (>= 1)");
-    v("max_radius", max_radius, "search radius cap (scene units), 0: 5% of the scene diagonal");
-    v("normal_cos", normal_cos, "minimum dot(photon normal, query normal)");
-    v("min_photons", min_photons, "fewer accepted photons give black");
-    v("engine", engine, "own | nanoflann | flann");
-    v("threads", threads, "build threads, 0: all cores");
+    v("k", k, "neighbours per estimate", Range{1, 1e6});
+    v("filter", filter, "kernel: biweight (the paper's K) or Jensen's cone", OneOf{{"biweight", "cone"}});
+    v("cone_k", cone_k, "cone filter slope (Jensen's k >= 1)", Range{1, 1e6});
+    v("max_radius", max_radius, "search radius cap (scene units), 0: 5% of the scene diagonal", Range{0, 1e30});
+    v("normal_cos", normal_cos, "keep photons with dot(photon normal, query normal) above this", Range{-1, 1});
+    v("min_photons", min_photons, "fewer accepted photons give black", Range{0, 1e6});
+    v("engine", engine, "k-NN search engine", OneOf{{"own", "nanoflann", "flann"}});
   }
 };
 
@@ -43,13 +41,20 @@ class KdKnnStore {
  public:
   using Params = KdKnnParams;
   static constexpr std::string_view name = "kd_knn";
+  static std::string engine(const Params& p) { return p.engine; }
+  static std::vector<Params> bench_variants() {
+    std::vector<Params> out(3);
+    out[1].engine = "nanoflann";
+    out[2].engine = "flann";
+    return out;
+  }
 
   KdKnnStore();
   ~KdKnnStore();
   KdKnnStore(KdKnnStore&&) noexcept;
   KdKnnStore& operator=(KdKnnStore&&) noexcept;
 
-  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
   Rgb irradiance(const vec3& x, const vec3& n) const;
   std::size_t memory_bytes() const;
   std::size_t size() const { return normals_.size(); }
@@ -76,9 +81,6 @@ class KdKnnStore {
 };
 
 static_assert(IrradianceStore<KdKnnStore>);
-
-// Validates the engine/filter names; throws std::invalid_argument with the valid choices.
-void validate(const KdKnnParams& p);
 
 // The search radius cap: max_radius, or 5% of the scene's diagonal when it is 0.
 inline float knn_radius(const Scene& scene, const KdKnnParams& p) {

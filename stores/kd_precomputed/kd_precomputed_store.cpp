@@ -8,11 +8,12 @@
 
 namespace octgi {
 
-BuildStats KdPrecomputedStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
-  if (!(params.fraction > 0.0f && params.fraction <= 1.0f)) throw std::invalid_argument("fraction must lie in (0, 1]");
+BuildStats KdPrecomputedStore::build(const Scene& scene, const PhotonList& photons, const Params& params,
+                                     const BuildContext& ctx) {
+  validate_params(params);
   auto t0 = std::chrono::steady_clock::now();
   KdKnnStore knn;
-  BuildStats knn_stats = knn.build(scene, photons, params.knn);
+  BuildStats knn_stats = knn.build(scene, photons, params.knn, ctx);
   auto t1 = std::chrono::steady_clock::now();
   // Evenly spaced selection: photon i is chosen when floor((i + 1) f) > floor(i f).
   big_vector<std::uint32_t> chosen;
@@ -20,7 +21,7 @@ BuildStats KdPrecomputedStore::build(const Scene& scene, const PhotonList& photo
   for (std::size_t i = 0; i < photons.size(); ++i)
     if (std::floor((i + 1) * f) > std::floor(i * f)) chosen.push_back(static_cast<std::uint32_t>(i));
   big_vector<Rgb> e(chosen.size());
-  const int threads = params.knn.threads > 0 ? params.knn.threads : default_threads();
+  const int threads = ctx.thread_count();
   parallel_for(chosen.size(), threads, 1024, [&](std::size_t b, std::size_t end, int) {
     for (std::size_t i = b; i < end; ++i) {
       const Photon& p = photons[chosen[i]];

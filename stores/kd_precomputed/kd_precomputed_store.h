@@ -13,17 +13,17 @@
 namespace octgi {
 
 struct KdPrecomputedParams {
-  KdKnnParams knn;              //!< the estimate at the precomputed points
-  float fraction = 0.25f;       //!< share of photons that carry a precomputed irradiance
-  float lookup_cos = 0.7f;      //!< normal agreement required of the nearest point
-  float lookup_radius = 0.0f;   //!< 0: the estimate's max_radius
+  KdKnnParams knn;  // the estimate at the precomputed points
+  float fraction = 0.25f;
+  float lookup_cos = 0.7f;
+  float lookup_radius = 0.0f;
 
   template <class V>
   void visit(V& v) {
     knn.visit(v);
-    v("fraction", fraction, "share of photons with precomputed irradiance, (0, 1]");
-    v("lookup_cos", lookup_cos, "minimum dot(point normal, query normal) of the lookup");
-    v("lookup_radius", lookup_radius, "lookup radius cap (scene units), 0: max_radius");
+    v("fraction", fraction, "share of photons that carry a precomputed irradiance", Range{0, 1, true});
+    v("lookup_cos", lookup_cos, "minimum dot(point normal, query normal) of the lookup", Range{-1, 1});
+    v("lookup_radius", lookup_radius, "lookup radius cap (scene units), 0: the estimate's max_radius", Range{0, 1e30});
   }
 };
 
@@ -31,8 +31,9 @@ class KdPrecomputedStore {
  public:
   using Params = KdPrecomputedParams;
   static constexpr std::string_view name = "kd_precomputed";
+  static std::string engine(const Params& p) { return p.knn.engine; }
 
-  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
   Rgb irradiance(const vec3& x, const vec3& n) const {
     const std::uint32_t i = tree_.nearest(x, max_d2_, [&](std::uint32_t j) { return glm::dot(normals_[j], n) > lookup_cos_; });
     return i == kNoPrim ? Rgb(0.0f) : irradiance_[i];

@@ -7,12 +7,14 @@
 
 namespace octgi {
 
-BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
+BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons, const Params& params,
+                                  const BuildContext& ctx) {
+  validate_params(params);
   auto t0 = std::chrono::steady_clock::now();
-  const int threads = params.knn.threads > 0 ? params.knn.threads : default_threads();
+  const int threads = ctx.thread_count();
   VoxelizeStats vs = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads});
   KdKnnStore knn;
-  BuildStats ks = knn.build(scene, photons, params.knn);
+  BuildStats ks = knn.build(scene, photons, params.knn, ctx);
   auto t1 = std::chrono::steady_clock::now();
   const std::size_t n = octree_.voxel_count();
   voxels_.resize(n);

@@ -15,19 +15,19 @@
 namespace octgi {
 
 struct KdToOctreeParams {
-  KdKnnParams knn;            //!< the estimate that fills the voxels
-  int depth = 9;              //!< octree leaf depth
-  bool two_sided = false;     //!< voxels for both sides of every surface
-  float query_cos = 0.7f;     //!< normal test at query time
-  bool mip_fallback = true;   //!< empty leaf voxels read the nearest filled ancestor level
+  KdKnnParams knn;  // the estimate that fills the voxels
+  int depth = 9;
+  bool two_sided = false;
+  float query_cos = 0.7f;
+  bool mip_fallback = true;
 
   template <class V>
   void visit(V& v) {
     knn.visit(v);
-    v("depth", depth, "octree leaf depth");
+    v("depth", depth, "octree leaf depth", Range{1, VoxelOctree::kMaxDepth});
     v("two_sided", two_sided, "voxels for both sides of every surface");
-    v("query_cos", query_cos, "minimum dot(voxel normal, query normal)");
-    v("mip_fallback", mip_fallback, "empty voxels read the nearest filled ancestor");
+    v("query_cos", query_cos, "normal test at query time: minimum dot(voxel normal, query normal)", Range{-1, 1});
+    v("mip_fallback", mip_fallback, "empty leaf voxels read the nearest filled ancestor level");
   }
 };
 
@@ -35,8 +35,9 @@ class KdToOctreeStore {
  public:
   using Params = KdToOctreeParams;
   static constexpr std::string_view name = "kd_to_octree";
+  static std::string engine(const Params& p) { return "depth" + std::to_string(p.depth); }
 
-  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
   Rgb irradiance(const vec3& x, const vec3& n) const;
   std::size_t memory_bytes() const {
     return octree_.node_count() * 4 + mip_entry_.size() * 4 + voxels_.size() * sizeof(Voxel);

@@ -11,13 +11,11 @@
 
 namespace octgi {
 
-VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params) {
-  if (params.distance != "surface" && params.distance != "center")
-    throw std::invalid_argument("distance '" + params.distance + "' (valid: surface, center)");
-  if (params.filter_width < 0.0f) throw std::invalid_argument("filter_width must be non-negative");
+VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params, const BuildContext& ctx) {
+  validate_params(params);
   auto t0 = std::chrono::steady_clock::now();
   params_ = params;
-  threads_ = params.threads > 0 ? params.threads : default_threads();
+  threads_ = ctx.thread_count();
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
   const std::size_t n = octree_.voxel_count();
   cells_.assign(n, Cell{});
@@ -45,7 +43,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   return vox_stats_;
 }
 
-void OctreeSplatStore::splat(const PhotonList& batch) {
+void OctreeSplatStore::add_photons(const PhotonList& batch) {
   auto t0 = std::chrono::steady_clock::now();
   // The splat reads only position, incident direction and power: copy those, 36 bytes a photon.
   big_vector<SplatPhoton>& sorted = splat_scratch_;
@@ -338,9 +336,10 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
   }
 }
 
-BuildStats OctreeSplatStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
-  prepare(scene, params);
-  splat(photons);
+BuildStats OctreeSplatStore::build(const Scene& scene, const PhotonList& photons, const Params& params,
+                                   const BuildContext& ctx) {
+  prepare(scene, params, ctx);
+  add_photons(photons);
   return finish();
 }
 

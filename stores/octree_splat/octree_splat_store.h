@@ -8,9 +8,11 @@
 // list walk: the first voxel with dot(normal, query normal) > 0.7, else black.
 // Two pipelines: build() splats a photon list; prepare/splat/finish splat photons batch by
 // batch as they are traced (the paper's, no photon list). Photons are radix-sorted by Morton
-// code; consecutive photons in one cell about a filter wide share one list of candidate voxels.
+// code.
 // Splatting is parallel over octree regions (each voxel owned by one region, photons in a fixed
 // order): bit-identical for any thread count. Accumulation in double, stored as float.
+// Photon groups (consecutive photons in one cell 2^g leaves wide, g from a cost model) share one
+// list of candidate voxels.
 // Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
 // one table read + D - T block reads; memory 24 B per voxel + 4 B per node.
 #pragma once
@@ -23,23 +25,24 @@
 namespace octgi {
 
 struct OctreeSplatParams {
-  int depth = 9;                      //!< octree leaf depth D
-  float filter_width = 0.0f;          //!< scene units; 0: two voxel sides (h = 1.5 voxel sides)
-  std::string distance = "surface";   //!< surface | center: where the kernel distance is measured
-  bool two_sided = false;             //!< voxels for both sides of every surface
-  float query_cos = 0.7f;             //!< the paper's normal test at query time
-  bool sort_photons = true;           //!< splat in Morton order (cache locality; same result)
-  int threads = 0;                    //!< 0: all cores
+  int depth = 9;
+  float filter_width = 0.0f;
+  std::string distance = "surface";
+  bool two_sided = false;
+  float query_cos = 0.7f;
+  bool sort_photons = true;
 
   template <class V>
   void visit(V& v) {
-    v("depth", depth, "octree leaf depth");
-    v("filter_width", filter_width, "filter width (scene units), 0: two voxel sides");
-    v("distance", distance, "surface | center");
+    v("depth", depth, "octree leaf depth D", Range{1, VoxelOctree::kMaxDepth});
+    v("filter_width", filter_width, "filter width (scene units), 0: two voxel sides (h = 1.5 voxel sides)",
+      Range{0, 1e30});
+    v("distance", distance, "where the kernel distance is measured: in the voxel's surface or to the cell centre",
+      OneOf{{"surface", "center"}});
     v("two_sided", two_sided, "voxels for both sides of every surface");
-    v("query_cos", query_cos, "minimum dot(voxel normal, query normal)");
-    v("sort_photons", sort_photons, "splat in Morton order");
-    v("threads", threads, "threads, 0: all cores");
+    v("query_cos", query_cos, "the paper's normal test at query time: minimum dot(voxel normal, query normal)",
+      Range{-1, 1});
+    v("sort_photons", sort_photons, "splat in Morton order (cache locality; the same sums)");
   }
 };
 
@@ -47,13 +50,20 @@ class OctreeSplatStore {
  public:
   using Params = OctreeSplatParams;
   static constexpr std::string_view name = "octree_splat";
+  static std::string engine(const Params& p) { return "depth" + std::to_string(p.depth); }
+  static std::vector<Params> bench_variants() {
+    std::vector<Params> out(2);
+    out[1].depth = 10;
+    return out;
+  }
 
   // Photon-list pipeline: voxelize, splat all photons, finish.
-  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
 
-  // Streaming pipeline: prepare (voxelize), splat batches in photon order, finish.
-  VoxelizeStats prepare(const Scene& scene, const Params& params);
-  void splat(const PhotonList& batch);
+  // Streaming pipeline (the paper's: no photon list): prepare (voxelize), splat batches in
+  // photon order, finish.
+  VoxelizeStats prepare(const Scene& scene, const Params& params, const BuildContext& ctx = {});
+  void add_photons(const PhotonList& batch);
   BuildStats finish();
 
   Rgb irradiance(const vec3& x, const vec3& n) const { return lookup(octree_.leaf_entry(x), n); }
@@ -82,8 +92,6 @@ class OctreeSplatStore {
     Rgb power;
   };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
-  // Photon groups share a candidate list: photons in one cell 2^g leaves wide, the smallest
-  // power of two covering the filter diameter 2h.
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
@@ -118,5 +126,6 @@ class OctreeSplatStore {
 };
 
 static_assert(IrradianceStore<OctreeSplatStore>);
+static_assert(BatchIrradianceStore<OctreeSplatStore> && StreamingIrradianceStore<OctreeSplatStore>);
 
 }  // namespace octgi

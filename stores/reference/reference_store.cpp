@@ -8,8 +8,9 @@
 
 namespace octgi {
 
-BuildStats ReferenceStore::build(const Scene& scene, const PhotonList& photons, const Params& params) {
-  validate(params);
+BuildStats ReferenceStore::build(const Scene& scene, const PhotonList& photons, const Params& params,
+                                 const BuildContext&) {
+  validate_params(params);
   auto t0 = std::chrono::steady_clock::now();
   params_ = params;
   bool ok;

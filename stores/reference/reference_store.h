@@ -1,4 +1,4 @@
-// reference: brute-force k nearest photons (every photon's distance, nth_element), with the
+// reference: brute-force k nearest photons (every photon's distance, partial_sort), with the
 // kd_knn estimate; the ground truth for kd_knn's engines in tests. O(N) per query.
 #pragma once
 #include "stores/irradiance_store.h"
@@ -10,8 +10,10 @@ class ReferenceStore {
  public:
   using Params = KdKnnParams;  // the engine field is ignored
   static constexpr std::string_view name = "reference";
+  static std::string engine(const Params&) { return "brute"; }
+  static std::vector<Params> bench_variants() { return {}; }  // O(N) per query: not benchmarked
 
-  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params);
+  BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
   Rgb irradiance(const vec3& x, const vec3& n) const;
   std::size_t memory_bytes() const { return photons_.size() * sizeof(Photon); }
   // The k nearest photon indices, nearest first (ties by index).

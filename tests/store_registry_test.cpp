@@ -1,0 +1,97 @@
+// The registry end to end, through the minimal store (fixed_radius: one folder plus its line in
+// stores/store_list.h): a config selects it, its parameters become CSV columns, --describe
+// lists them, bench_stores --only measures it; each results folder keeps the config it ran,
+// and running that copy reproduces the rows.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tests/test_util.h"
+
+namespace octgi {
+namespace {
+
+std::string config_text(const std::string& runs) {
+  return "experiment = \"t\"\nscene = \"" + test::scene_path("cornell") +
+         "\"\nseed = 5\n[photons]\nemitted = 3000\n[render]\nmode = \"direct_visualization\"\nwidth = 16\nheight = 16\n"
+         "[reference]\nspp = 4\n" + runs;
+}
+
+const std::string kRuns =
+    "[[run]]\nstore = \"fixed_radius\"\nparams = { radius = [20.0, 60.0] }\n"
+    "[[run]]\nstore = \"octree_splat\"\nparams = { depth = 5 }\n";
+
+TEST(StoreRegistry, MinimalStoreRunsFromAConfigAndEveryParameterIsAColumn) {
+  const std::string dir = test::temp_dir();
+  const std::string cfg = test::write_file(dir, "c.toml", config_text(kRuns));
+  const test::ToolResult r = test::run_tool("run_experiment", cfg + " --out " + dir + "/out", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = test::read_csv(dir + "/out/runs.csv");
+  ASSERT_EQ(rows.size(), 4u);  // header + 3 runs
+  const auto& h = rows[0];
+  const int store = test::column(h, "store"), radius = test::column(h, "param_radius"),
+            depth = test::column(h, "param_depth"), normal_cos = test::column(h, "param_normal_cos"),
+            engine = test::column(h, "engine"), relmse = test::column(h, "relmse");
+  ASSERT_GE(radius, 0);
+  ASSERT_GE(depth, 0);
+  EXPECT_EQ(rows[1][store], "fixed_radius");
+  EXPECT_EQ(rows[1][radius], "20");
+  EXPECT_EQ(rows[2][radius], "60");
+  EXPECT_EQ(rows[1][normal_cos], "0.5");  // the default, not written in the config, still recorded
+  EXPECT_EQ(rows[1][depth], "");           // fixed_radius has no depth
+  EXPECT_EQ(rows[1][engine], "-");
+  EXPECT_EQ(rows[3][store], "octree_splat");
+  EXPECT_EQ(rows[3][depth], "5");
+  EXPECT_EQ(rows[3][radius], "");
+  EXPECT_EQ(rows[3][engine], "depth5");
+  EXPECT_NE(rows[1][relmse], "");
+  EXPECT_NE(rows[1][relmse], rows[2][relmse]);  // the radius reached the store
+}
+
+TEST(StoreRegistry, TheKeptConfigCopyReproducesTheRows) {
+  const std::string dir = test::temp_dir();
+  const std::string cfg = test::write_file(dir, "c.toml", config_text(kRuns));
+  ASSERT_EQ(test::run_tool("run_experiment", cfg + " --set seed=7 --out " + dir + "/a", dir).code, 0);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/a/config.toml"));
+  const test::ToolResult again = test::run_tool("run_experiment", dir + "/a/config.toml --out " + dir + "/b", dir);
+  ASSERT_EQ(again.code, 0) << again.err;
+  const auto a = test::read_csv(dir + "/a/runs.csv"), b = test::read_csv(dir + "/b/runs.csv");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a[0], b[0]);
+  const int seed = test::column(a[0], "seed");
+  EXPECT_EQ(a[1][seed], "7");  // the override is in the copy
+  for (std::size_t c = 0; c < a[0].size(); ++c) {
+    const std::string& name = a[0][c];
+    if (name.ends_with("_s") || name == "ns_per_query" || name == "detail" || name == "config") continue;
+    for (std::size_t r = 1; r < a.size(); ++r) EXPECT_EQ(a[r][c], b[r][c]) << "column " << name << " row " << r;
+  }
+}
+
+TEST(StoreRegistry, DescribeListsTheMinimalStoresParameters) {
+  const std::string dir = test::temp_dir();
+  const test::ToolResult r = test::run_tool("run_experiment", "--describe fixed_radius", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("radius         float  0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("normal_cos"), std::string::npos) << r.out;
+  const test::ToolResult bad = test::run_tool("run_experiment", "--describe no_such_store", dir);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("unknown store 'no_such_store' (valid: "), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("fixed_radius"), std::string::npos) << bad.err;
+}
+
+TEST(StoreRegistry, BenchStoresOnlyMeasuresTheNamedStoreAndRefusesUnknownNames) {
+  const std::string dir = test::temp_dir();
+  const std::string small = " --csv --scene " + test::scene_path("cornell") + " --emitted 20000 --query-image 8 --rounds 1";
+  const test::ToolResult r = test::run_tool("bench_stores", "--only fixed_radius" + small, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = test::read_csv(dir + "/out.txt");
+  ASSERT_EQ(rows.size(), 2u) << r.out;
+  EXPECT_EQ(rows[1][test::column(rows[0], "store")], "fixed_radius");
+  EXPECT_GT(std::stod(rows[1][test::column(rows[0], "checksum")]), 0.0);
+  const test::ToolResult bad = test::run_tool("bench_stores", "--only no_such_store" + small, dir);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("unknown store 'no_such_store'"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace octgi
