@@ -104,3 +104,6 @@ target_compile_definitions(octgi_tests PRIVATE OCTGI_BINARY_DIR="${CMAKE_BINARY_
 target_link_libraries(octgi_tests PRIVATE octgi_experiments GTest::gtest GTest::gtest_main)
 add_dependencies(octgi_tests run_experiment render bench_tracers bench_stores)
 gtest_discover_tests(octgi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The include graph runs in data-flow order and no store object file sees Embree (DESIGN.md).
+add_test(NAME Layers.NoUpwardIncludeAndNoStoreObjectSeesEmbree
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/check_layers --build ${CMAKE_BINARY_DIR})

@@ -32,60 +32,51 @@ class PhotonKdTree {
   vec3 position(std::uint32_t i) const { return vec3(nodes_[i].x, nodes_[i].y, nodes_[i].z); }
 
   // Up to k nearest points with d2 < max_d2, as a max-heap in out[0..count) (unsorted).
-  // The heap is formed only once k candidates exist (Jensen's lazy heap), and each visit
-  // prefetches the grandchildren, which share one cache line in heap order.
+  // The heap is formed only once k candidates exist (Jensen's lazy heap).
   int knn(const vec3& q, int k, float max_d2, Neighbour* out) const {
     if (nodes_.empty() || k <= 0) return 0;
-    const std::uint32_t n = static_cast<std::uint32_t>(nodes_.size());
     int count = 0;
     float r2 = max_d2;
-    struct Todo {
-      std::uint32_t node;
-      float plane_d2;
-    } stack[64];
-    int sp = 0;
-    stack[sp++] = {0, 0.0f};
-    while (sp > 0) {
-      Todo t = stack[--sp];
-      if (t.plane_d2 >= r2) continue;
-      std::uint32_t i = t.node;
-      while (i < n) {
-        const std::uint32_t grandchildren = 4 * i + 3;
-        if (grandchildren < n) __builtin_prefetch(&nodes_[grandchildren]);
-        const Node& nd = nodes_[i];
-        const float dx = q.x - nd.x, dy = q.y - nd.y, dz = q.z - nd.z;
-        const float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 < r2) {
-          if (count < k) {
-            out[count++] = {d2, i};
-            if (count == k) {
-              std::make_heap(out, out + count);
-              r2 = out[0].d2;
-            }
-          } else {
-            std::pop_heap(out, out + count);
-            out[count - 1] = {d2, i};
-            std::push_heap(out, out + count);
-            r2 = out[0].d2;
-          }
+    descend(q, r2, [&](std::uint32_t i, float d2, float& radius2) {
+      if (count < k) {
+        out[count++] = {d2, i};
+        if (count == k) {
+          std::make_heap(out, out + count);
+          radius2 = out[0].d2;
         }
-        const float delta = nd.axis == 0 ? dx : (nd.axis == 1 ? dy : dz);
-        const std::uint32_t near = 2 * i + 1 + (delta >= 0.0f ? 1u : 0u);
-        const std::uint32_t far = 2 * i + 1 + (delta >= 0.0f ? 0u : 1u);
-        if (far < n && delta * delta < r2) stack[sp++] = {far, delta * delta};
-        i = near;
+      } else {
+        std::pop_heap(out, out + count);
+        out[count - 1] = {d2, i};
+        std::push_heap(out, out + count);
+        radius2 = out[0].d2;
       }
-    }
+    });
     return count;
   }
 
-  // Nearest point with d2 < max_d2 for which accept(index) holds; kNoPrim if none. Prefetches
-  // the grandchildren like knn() (measured 1.8-2.5x faster lookups than without).
+  // Nearest point with d2 < max_d2 for which accept(index) holds; kNoPrim if none.
   template <class Accept>
   std::uint32_t nearest(const vec3& q, float max_d2, Accept&& accept, float* d2_out = nullptr) const {
-    const std::uint32_t n = static_cast<std::uint32_t>(nodes_.size());
     std::uint32_t best = kNoPrim;
     float r2 = max_d2;
+    descend(q, r2, [&](std::uint32_t i, float d2, float& radius2) {
+      if (accept(i)) {
+        radius2 = d2;
+        best = i;
+      }
+    });
+    if (d2_out) *d2_out = r2;
+    return best;
+  }
+
+ private:
+  // The one traversal both queries share: every node closer than the radius is offered to
+  // visit(index, d2, r2), which may shrink r2; subtrees beyond it are skipped. Each visit
+  // prefetches the grandchildren, which share one cache line in heap order (measured 1.8-2.5x
+  // faster lookups than without).
+  template <class Visit>
+  void descend(const vec3& q, float& r2, Visit&& visit) const {
+    const std::uint32_t n = static_cast<std::uint32_t>(nodes_.size());
     struct Todo {
       std::uint32_t node;
       float plane_d2;
@@ -102,10 +93,7 @@ class PhotonKdTree {
         const Node& nd = nodes_[i];
         const float dx = q.x - nd.x, dy = q.y - nd.y, dz = q.z - nd.z;
         const float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 < r2 && accept(i)) {
-          r2 = d2;
-          best = i;
-        }
+        if (d2 < r2) visit(i, d2, r2);
         const float delta = nd.axis == 0 ? dx : (nd.axis == 1 ? dy : dz);
         const std::uint32_t near = 2 * i + 1 + (delta >= 0.0f ? 1u : 0u);
         const std::uint32_t far = 2 * i + 1 + (delta >= 0.0f ? 0u : 1u);
@@ -113,11 +101,8 @@ class PhotonKdTree {
         i = near;
       }
     }
-    if (d2_out) *d2_out = r2;
-    return best;
   }
 
- private:
   struct Node {
     float x, y, z;
     std::uint32_t axis;

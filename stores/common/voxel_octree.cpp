@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "stores/common/radix_sort.h"
+#include "stores/common/region_lists.h"
 #include "stores/common/tri_box.h"
 #include "tracer/core/parallel.h"
 
@@ -78,6 +79,142 @@ struct CellVoxels {
   std::uint32_t members[VoxelOctree::kMaxVoxelsPerCell];
 };
 
+// The voxelization's output for a run of regions, in region order. Own cache lines: the
+// threads push_back to theirs constantly.
+struct alignas(64) ChunkOut {
+  big_vector<std::uint64_t> cells;
+  big_vector<std::uint8_t> counts;
+  big_vector<vec3> normals, points;
+  std::size_t pairs = 0;
+};
+
+// Leaf cells a triangle of area A and perimeter L covers at voxel side s: about
+// 2A/s^2 + 2L/s + 1 (the 2 covers tilted planes). Per triangle, into cells; returns the sum.
+double estimate_cells(const Scene& scene, double s, std::vector<float>& cells) {
+  double estimate = 0;
+  cells.resize(scene.triangles.size());
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
+    const double area = 0.5 * glm::length(glm::cross(dvec3(t.v1 - t.v0), dvec3(t.v2 - t.v0)));
+    const double perim = glm::length(dvec3(t.v1 - t.v0)) + glm::length(dvec3(t.v2 - t.v1)) + glm::length(dvec3(t.v0 - t.v2));
+    cells[i] = static_cast<float>(2.0 * area / (s * s) + 2.0 * perim / s + 1.0);
+    estimate += cells[i];
+  }
+  return estimate;
+}
+
+// Refuses a depth whose voxels cannot fit, before allocating: each cell costs about 160 bytes
+// across build and store.
+void check_memory_budget(double estimated_cells, int depth) {
+  const double budget = 0.6 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (estimated_cells * 160.0 > budget)
+    throw std::length_error("octree depth " + std::to_string(depth) + " needs about " +
+                            std::to_string(static_cast<long long>(estimated_cells * 160.0 / (1 << 30))) + " GiB for ~" +
+                            std::to_string(static_cast<long long>(estimated_cells)) + " voxels (budget " +
+                            std::to_string(static_cast<long long>(budget / (1 << 30))) + " GiB); lower the depth");
+}
+
+// Chunk c takes regions [split[c], split[c + 1]): contiguous runs balanced by expected cells.
+std::vector<std::size_t> balance_chunks(const std::vector<double>& region_work, double total, int threads) {
+  const std::size_t regions = region_work.size();
+  std::vector<std::size_t> split(threads + 1, regions);
+  split[0] = 0;
+  double work = 0;
+  for (std::size_t r = 0, c = 1; r < regions && c < static_cast<std::size_t>(threads); ++r) {
+    work += region_work[r];
+    while (c < static_cast<std::size_t>(threads) && work >= total * static_cast<double>(c) / threads) split[c++] = r + 1;
+  }
+  return split;
+}
+
+// The voxels of one leaf cell from its (cell, triangle) pairs [i, end): normals clustered in
+// triangle order, a new voxel when a normal is more than 45 degrees from every voxel so far.
+void cluster_cell(const Scene& scene, const Geometry& g, bool two_sided, const big_vector<Pair>& pairs, std::size_t i,
+                  std::size_t end, ChunkOut& o) {
+  const float cos45 = std::cos(glm::radians(45.0f));
+  const float voxel_side = g.side / static_cast<float>(1u << g.depth);
+  CellVoxels cv;
+  vec3 unit[VoxelOctree::kMaxVoxelsPerCell];
+  cv.cell = pairs[i].cell;
+  cv.count = 0;
+  const std::uint32_t xyz[3] = {compact_bits(cv.cell), compact_bits(cv.cell >> 1), compact_bits(cv.cell >> 2)};
+  const vec3 centre = g.origin + (vec3(xyz[0], xyz[1], xyz[2]) + 0.5f) * voxel_side;
+  for (; i < end; ++i) {
+    const std::uint32_t tri = pairs[i].tri;
+    for (int side = 0; side < (two_sided ? 2 : 1); ++side) {
+      const vec3 n = side == 0 ? scene.normals[tri] : -scene.normals[tri];
+      int best = -1;
+      float best_dot = -2.0f;
+      for (std::uint32_t v = 0; v < cv.count; ++v) {
+        const float d = glm::dot(unit[v], n);
+        if (d > best_dot) best_dot = d, best = static_cast<int>(v);
+      }
+      if (best < 0 || (best_dot <= cos45 && cv.count < VoxelOctree::kMaxVoxelsPerCell)) {
+        best = static_cast<int>(cv.count++);
+        cv.normal_sum[best] = vec3(0.0f);
+        cv.point_sum[best] = vec3(0.0f);
+        cv.members[best] = 0;
+      }
+      cv.normal_sum[best] += n;
+      cv.point_sum[best] += centre - glm::dot(centre - scene.triangles[tri].v0, n) * n;
+      ++cv.members[best];
+      const float len = glm::length(cv.normal_sum[best]);
+      unit[best] = len > 1e-6f ? cv.normal_sum[best] / len : n;
+    }
+  }
+  o.cells.push_back(cv.cell);
+  o.counts.push_back(static_cast<std::uint8_t>(cv.count));
+  for (std::uint32_t v = 0; v < cv.count; ++v) {
+    const float len = glm::length(cv.normal_sum[v]);
+    // A sum that cancelled (opposite faces merged by the per-cell cap) points along +z.
+    o.normals.push_back(len > 1e-6f ? cv.normal_sum[v] / len : vec3(0, 0, 1));
+    o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
+  }
+}
+
+// One region r (a cell at region_level, Morton index r): its triangles' (cell, triangle) pairs
+// by SAT descent, sorted, then clustered cell by cell into o.
+void voxelize_region(const Scene& scene, const Geometry& g, bool two_sided, int region_level, std::size_t r,
+                     const std::uint32_t* tris, std::size_t count, const std::vector<std::array<std::uint32_t, 6>>& tri_range,
+                     big_vector<Pair>& pairs, big_vector<std::uint64_t>& keys, ChunkOut& o) {
+  const int depth = g.depth, rshift = depth - region_level;
+  const std::uint32_t rc[3] = {compact_bits(r), compact_bits(r >> 1), compact_bits(r >> 2)};  // r is a Morton index
+  pairs.clear();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint32_t tri = tris[k];
+    std::uint32_t lo[3] = {tri_range[tri][0], tri_range[tri][1], tri_range[tri][2]};
+    std::uint32_t hi[3] = {tri_range[tri][3], tri_range[tri][4], tri_range[tri][5]};
+    for (int a = 0; a < 3; ++a) {  // clip to the region
+      lo[a] = std::max(lo[a], rc[a] << rshift);
+      hi[a] = std::min(hi[a], ((rc[a] + 1) << rshift) - 1);
+    }
+    int level = depth;  // deepest cell (inside the region) holding the clipped range
+    while (level > region_level && ((lo[0] >> (depth - level)) != (hi[0] >> (depth - level)) ||
+                                    (lo[1] >> (depth - level)) != (hi[1] >> (depth - level)) ||
+                                    (lo[2] >> (depth - level)) != (hi[2] >> (depth - level))))
+      --level;
+    const int s = depth - level;
+    voxelize_triangle(g, scene.triangles[tri], tri, lo, hi, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
+  }
+  if (3 * depth <= 32) {
+    // Pairs arrive in triangle order; a stable radix sort on the cell code alone gives the
+    // comparison sort's (cell, triangle) order in three linear passes.
+    keys.resize(pairs.size());
+    for (std::size_t i = 0; i < pairs.size(); ++i) keys[i] = pairs[i].cell << 32 | pairs[i].tri;
+    radix_sort_bits(keys, 32, 32 + 3 * depth);
+    for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = Pair{keys[i] >> 32, static_cast<std::uint32_t>(keys[i])};
+  } else {
+    std::sort(pairs.begin(), pairs.end());
+  }
+  o.pairs += pairs.size();
+  for (std::size_t i = 0; i < pairs.size();) {
+    std::size_t end = i;
+    while (end < pairs.size() && pairs[end].cell == pairs[i].cell) ++end;
+    cluster_cell(scene, g, two_sided, pairs, i, end, o);
+    i = end;
+  }
+}
+
 }  // namespace
 
 std::uint64_t VoxelOctree::morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
@@ -89,68 +226,25 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     throw std::invalid_argument("depth must lie in [1, " + std::to_string(kMaxDepth) + "]");
   auto t0 = std::chrono::steady_clock::now();
   const int threads = params.threads > 0 ? params.threads : default_threads();
-  depth_ = params.depth;
-  Aabb box;
-  for (const Triangle& t : scene.triangles) box.extend(t.v0), box.extend(t.v1), box.extend(t.v2);
-  if (box.empty()) box = Aabb{vec3(0.0f), vec3(1.0f)};
-  const vec3 center = 0.5f * (box.lo + box.hi);
-  cube_side_ = std::max(max_component(box.extent()), 1e-6f * std::max(1.0f, max_component(glm::abs(center))));
-  cube_side_ *= 1.0f + 1e-3f;  // keep geometry on the box faces strictly inside
-  origin_ = center - vec3(0.5f * cube_side_);
-  voxel_side_ = cube_side_ / static_cast<float>(1u << depth_);
-  inv_voxel_side_ = 1.0f / voxel_side_;
+  fit_cube(scene, params.depth);
   const Geometry g{origin_, cube_side_, depth_};
+  std::vector<float> tri_cells;  // per triangle, to balance the threads
+  const double estimate = estimate_cells(scene, voxel_side_, tri_cells);
+  check_memory_budget(estimate, depth_);
 
-  // Refuse a depth whose voxels cannot fit, before allocating: a triangle of area A and
-  // perimeter L covers about 2A/s^2 + 2L/s + 1 leaf cells of side s (the 2 covers tilted
-  // planes); each cell costs about 160 bytes across build and store.
-  double estimate = 0;
-  std::vector<float> tri_cells(scene.triangles.size());  // per triangle, to balance the threads
-  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
-    const Triangle& t = scene.triangles[i];
-    const double area = 0.5 * glm::length(glm::cross(dvec3(t.v1 - t.v0), dvec3(t.v2 - t.v0)));
-    const double perim = glm::length(dvec3(t.v1 - t.v0)) + glm::length(dvec3(t.v2 - t.v1)) + glm::length(dvec3(t.v0 - t.v2));
-    const double s = voxel_side_;
-    tri_cells[i] = static_cast<float>(2.0 * area / (s * s) + 2.0 * perim / s + 1.0);
-    estimate += tri_cells[i];
-  }
-  const double budget = 0.6 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
-  if (estimate * 160.0 > budget)
-    throw std::length_error("octree depth " + std::to_string(depth_) + " needs about " +
-                            std::to_string(static_cast<long long>(estimate * 160.0 / (1 << 30))) + " GiB for ~" +
-                            std::to_string(static_cast<long long>(estimate)) + " voxels (budget " +
-                            std::to_string(static_cast<long long>(budget / (1 << 30))) + " GiB); lower the depth");
-
-  // 1. Regions: the cells at level R; every triangle is listed in each region its (slightly
-  // padded) bounds touch. Regions are voxelized independently, in cache-sized pieces.
+  // 1. Regions: the cells at level R, numbered in Morton order (so concatenating them keeps the
+  // cells sorted); every triangle is listed in each region its (slightly padded) bounds touch.
   const int region_level = std::min(depth_, 3);
   const int rshift = depth_ - region_level;
-  const std::uint32_t rside = 1u << region_level;
-  const std::size_t regions = std::size_t{rside} * rside * rside;
-  const float pad = 1e-5f * voxel_side_;
-  const float lim = static_cast<float>((1u << depth_) - 1);
-  auto leaf_range = [&](const Triangle& t, std::uint32_t lo[3], std::uint32_t hi[3]) {
-    Aabb tb;
-    tb.extend(t.v0), tb.extend(t.v1), tb.extend(t.v2);
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.lo[a] - pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
-      hi[a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.hi[a] + pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
-    }
-  };
-  // Regions are numbered in Morton order, so concatenating them keeps the cells sorted.
-  auto region_index = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    return static_cast<std::size_t>(morton(x, y, z));
-  };
-  // Each triangle's leaf range, computed once: the region passes and the SAT descent use it.
-  std::vector<std::array<std::uint32_t, 6>> tri_range(scene.triangles.size());
-  for (std::size_t i = 0; i < scene.triangles.size(); ++i) leaf_range(scene.triangles[i], &tri_range[i][0], &tri_range[i][3]);
+  const std::size_t regions = std::size_t{1} << (3 * region_level);
+  const std::vector<std::array<std::uint32_t, 6>> tri_range = triangle_leaf_ranges(scene);
   auto for_each_region_of = [&](std::size_t i, auto&& f) {
     const std::array<std::uint32_t, 6>& lh = tri_range[i];
     for (std::uint32_t z = lh[2] >> rshift; z <= lh[5] >> rshift; ++z)
       for (std::uint32_t y = lh[1] >> rshift; y <= lh[4] >> rshift; ++y)
-        for (std::uint32_t x = lh[0] >> rshift; x <= lh[3] >> rshift; ++x) f(region_index(x, y, z));
+        for (std::uint32_t x = lh[0] >> rshift; x <= lh[3] >> rshift; ++x) f(static_cast<std::size_t>(morton(x, y, z)));
   };
-  std::vector<std::uint32_t> region_start(regions + 1, 0);
+  const RegionLists region_tris = list_by_region(scene.triangles.size(), regions, for_each_region_of);
   // Expected work per region: each triangle's cell estimate shared evenly among its regions
   // (the work is cells, not triangles: a wall of two triangles outweighs a bunny).
   std::vector<double> region_work(regions, 0.0);
@@ -158,41 +252,15 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
     double touched = 1.0;
     for (int a = 0; a < 3; ++a) touched *= static_cast<double>((tri_range[i][3 + a] >> rshift) - (tri_range[i][a] >> rshift) + 1);
     const double share = tri_cells[i] / touched;
-    for_each_region_of(i, [&](std::size_t r) {
-      ++region_start[r + 1];
-      region_work[r] += share;
-    });
-  }
-  for (std::size_t r = 0; r < regions; ++r) region_start[r + 1] += region_start[r];
-  big_vector<std::uint32_t> region_tris(region_start[regions]);
-  {
-    std::vector<std::uint32_t> fill(region_start.begin(), region_start.end() - 1);
-    for (std::uint32_t i = 0; i < scene.triangles.size(); ++i)
-      for_each_region_of(i, [&](std::size_t r) { region_tris[fill[r]++] = i; });
+    for_each_region_of(i, [&](std::size_t r) { region_work[r] += share; });
   }
 
-  // 2. Per region: (cell, triangle) pairs by SAT descent, sorted; then the voxels of each cell,
-  // normals clustered within 45 degrees in triangle order.
-  // Outputs go to one growing buffer per chunk of regions (huge pages: per-region vectors would
-  // fault in 4 KiB pages, which costs more than the voxelization on this kind of VM). A chunk is
-  // a contiguous run of regions balanced by expected cells, one per thread, so the chunk
-  // buffers concatenate in region order by appending to the first.
-  struct alignas(64) ChunkOut {  // own cache lines: the threads push_back to theirs constantly
-    big_vector<std::uint64_t> cells;
-    big_vector<std::uint8_t> counts;
-    big_vector<vec3> normals, points;
-    std::size_t pairs = 0;
-  };
+  // 2. Per region, voxels into one growing buffer per chunk of regions (huge pages: per-region
+  // vectors would fault in 4 KiB pages, which costs more than the voxelization on this kind of
+  // VM). A chunk is a contiguous run of regions balanced by expected cells, one per thread, so
+  // the chunk buffers concatenate in region order by appending to the first.
   std::vector<ChunkOut> chunk_out(threads);
-  std::vector<std::size_t> split(threads + 1, regions);
-  split[0] = 0;
-  {
-    double work = 0;
-    for (std::size_t r = 0, c = 1; r < regions && c < static_cast<std::size_t>(threads); ++r) {
-      work += region_work[r];
-      while (c < static_cast<std::size_t>(threads) && work >= estimate * static_cast<double>(c) / threads) split[c++] = r + 1;
-    }
-  }
+  const std::vector<std::size_t> split = balance_chunks(region_work, estimate, threads);
   {  // sized from the estimate, so the buffers rarely regrow (each regrowth is fresh memory);
      // the first takes everything in the end (reserved, untouched pages cost nothing)
     const std::size_t sides = params.two_sided ? 2 : 1;
@@ -204,85 +272,14 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       chunk_out[c].points.reserve(n * sides);
     }
   }
-  const float cos45 = std::cos(glm::radians(45.0f));
   parallel_for(threads, threads, 1, [&](std::size_t cb, std::size_t ce, int) {
     big_vector<Pair> pairs;  // on this thread's stack: vectors side by side would share a cache line
     big_vector<std::uint64_t> keys;
-    for (std::size_t chunk = cb; chunk < ce; ++chunk) {
-      for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r) {
-        if (region_start[r] == region_start[r + 1]) continue;
-        std::uint32_t rc[3] = {0, 0, 0};
-        rc[0] = compact_bits(r), rc[1] = compact_bits(r >> 1), rc[2] = compact_bits(r >> 2);  // r is a Morton index
-        pairs.clear();
-        for (std::uint32_t k = region_start[r]; k < region_start[r + 1]; ++k) {
-          const std::uint32_t tri = region_tris[k];
-          std::uint32_t lo[3] = {tri_range[tri][0], tri_range[tri][1], tri_range[tri][2]};
-          std::uint32_t hi[3] = {tri_range[tri][3], tri_range[tri][4], tri_range[tri][5]};
-          for (int a = 0; a < 3; ++a) {  // clip to the region
-            lo[a] = std::max(lo[a], rc[a] << rshift);
-            hi[a] = std::min(hi[a], ((rc[a] + 1) << rshift) - 1);
-          }
-          int level = depth_;  // deepest cell (inside the region) holding the clipped range
-          while (level > region_level && ((lo[0] >> (depth_ - level)) != (hi[0] >> (depth_ - level)) ||
-                                          (lo[1] >> (depth_ - level)) != (hi[1] >> (depth_ - level)) ||
-                                          (lo[2] >> (depth_ - level)) != (hi[2] >> (depth_ - level))))
-            --level;
-          const int s = depth_ - level;
-          voxelize_triangle(g, scene.triangles[tri], tri, lo, hi, lo[0] >> s, lo[1] >> s, lo[2] >> s, level, pairs);
-        }
-        if (3 * depth_ <= 32) {
-          // Pairs arrive in triangle order; a stable radix sort on the cell code alone gives the
-          // comparison sort's (cell, triangle) order in three linear passes.
-          keys.resize(pairs.size());
-          for (std::size_t i = 0; i < pairs.size(); ++i) keys[i] = pairs[i].cell << 32 | pairs[i].tri;
-          radix_sort_bits(keys, 32, 32 + 3 * depth_);
-          for (std::size_t i = 0; i < pairs.size(); ++i) pairs[i] = Pair{keys[i] >> 32, static_cast<std::uint32_t>(keys[i])};
-        } else {
-          std::sort(pairs.begin(), pairs.end());
-        }
-        ChunkOut& o = chunk_out[chunk];
-        o.pairs += pairs.size();
-        CellVoxels cv;
-        vec3 unit[kMaxVoxelsPerCell];
-        for (std::size_t i = 0; i < pairs.size();) {
-          cv.cell = pairs[i].cell;
-          cv.count = 0;
-          const std::uint32_t xyz[3] = {compact_bits(cv.cell), compact_bits(cv.cell >> 1), compact_bits(cv.cell >> 2)};
-          const vec3 centre = origin_ + (vec3(xyz[0], xyz[1], xyz[2]) + 0.5f) * voxel_side_;
-          for (; i < pairs.size() && pairs[i].cell == cv.cell; ++i) {
-            const std::uint32_t tri = pairs[i].tri;
-            for (int side = 0; side < (params.two_sided ? 2 : 1); ++side) {
-              const vec3 n = side == 0 ? scene.normals[tri] : -scene.normals[tri];
-              int best = -1;
-              float best_dot = -2.0f;
-              for (std::uint32_t v = 0; v < cv.count; ++v) {
-                const float d = glm::dot(unit[v], n);
-                if (d > best_dot) best_dot = d, best = static_cast<int>(v);
-              }
-              if (best < 0 || (best_dot <= cos45 && cv.count < kMaxVoxelsPerCell)) {
-                best = static_cast<int>(cv.count++);
-                cv.normal_sum[best] = vec3(0.0f);
-                cv.point_sum[best] = vec3(0.0f);
-                cv.members[best] = 0;
-              }
-              cv.normal_sum[best] += n;
-              cv.point_sum[best] += centre - glm::dot(centre - scene.triangles[tri].v0, n) * n;
-              ++cv.members[best];
-              const float len = glm::length(cv.normal_sum[best]);
-              unit[best] = len > 1e-6f ? cv.normal_sum[best] / len : n;
-            }
-          }
-          o.cells.push_back(cv.cell);
-          o.counts.push_back(static_cast<std::uint8_t>(cv.count));
-          for (std::uint32_t v = 0; v < cv.count; ++v) {
-            const float len = glm::length(cv.normal_sum[v]);
-            // A sum that cancelled (opposite faces merged by the per-cell cap) points along +z.
-            o.normals.push_back(len > 1e-6f ? cv.normal_sum[v] / len : vec3(0, 0, 1));
-            o.points.push_back(cv.point_sum[v] / static_cast<float>(cv.members[v]));
-          }
-        }
-      }
-    }
+    for (std::size_t chunk = cb; chunk < ce; ++chunk)
+      for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r)
+        if (!region_tris.empty(r))
+          voxelize_region(scene, g, params.two_sided, region_level, r, region_tris.members.data() + region_tris.start[r],
+                          region_tris.start[r + 1] - region_tris.start[r], tri_range, pairs, keys, chunk_out[chunk]);
   });
 
   // 3. Concatenate in region order, which is Morton order.
@@ -303,12 +300,59 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   normals_ = std::move(all.normals);
   surface_points_ = std::move(all.points);
   chunk_out.clear();
-  big_vector<std::uint32_t> first(cells);  // each cell's first voxel: the prefix sum of counts
-  for (std::size_t c = 0, v = 0; c < cells; v += counts[c], ++c) first[c] = static_cast<std::uint32_t>(v);
 
-  // 4. Blocks of 8 siblings in depth-first pre-order, in one pass over the sorted cells: a
-  // cell opens new nodes from the first level where its Morton code differs from the previous
-  // cell's. The root's children are block 0.
+  // 4. The node blocks, then 5. the dense top table.
+  build_blocks(cell_code, counts);
+  build_top_table();
+
+  VoxelizeStats s;
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.triangles = scene.triangles.size();
+  s.pairs = total;
+  s.leaves = cells;
+  s.voxels = voxels;
+  s.nodes = nodes_.size();
+  return s;
+}
+
+// The cube: the scene's bounds made cubic, a hair larger so geometry on the box faces lies
+// strictly inside, cut into 2^depth leaves per side.
+void VoxelOctree::fit_cube(const Scene& scene, int depth) {
+  depth_ = depth;
+  Aabb box;
+  for (const Triangle& t : scene.triangles) box.extend(t.v0), box.extend(t.v1), box.extend(t.v2);
+  if (box.empty()) box = Aabb{vec3(0.0f), vec3(1.0f)};
+  const vec3 center = 0.5f * (box.lo + box.hi);
+  cube_side_ = std::max(max_component(box.extent()), 1e-6f * std::max(1.0f, max_component(glm::abs(center))));
+  cube_side_ *= 1.0f + 1e-3f;
+  origin_ = center - vec3(0.5f * cube_side_);
+  voxel_side_ = cube_side_ / static_cast<float>(1u << depth_);
+  inv_voxel_side_ = 1.0f / voxel_side_;
+}
+
+// Each triangle's leaf range (lo xyz, hi xyz) of its bounds padded by 1e-5 voxel, computed once:
+// the region passes and the SAT descent share it.
+std::vector<std::array<std::uint32_t, 6>> VoxelOctree::triangle_leaf_ranges(const Scene& scene) const {
+  const float pad = 1e-5f * voxel_side_;
+  const float lim = static_cast<float>((1u << depth_) - 1);
+  std::vector<std::array<std::uint32_t, 6>> range(scene.triangles.size());
+  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
+    const Triangle& t = scene.triangles[i];
+    Aabb tb;
+    tb.extend(t.v0), tb.extend(t.v1), tb.extend(t.v2);
+    for (int a = 0; a < 3; ++a) {
+      range[i][a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.lo[a] - pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
+      range[i][3 + a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.hi[a] + pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
+    }
+  }
+  return range;
+}
+
+// Blocks of 8 siblings in depth-first pre-order, in one pass over the sorted cells: a cell
+// opens new nodes from the first level where its Morton code differs from the previous cell's.
+// The root's children are block 0.
+void VoxelOctree::build_blocks(const big_vector<std::uint64_t>& cell_code, const big_vector<std::uint8_t>& counts) {
+  const std::size_t cells = cell_code.size();
   auto first_new_level = [&](std::size_t c) {
     if (c == 0) return 1;
     const std::uint64_t diff = cell_code[c] ^ cell_code[c - 1];
@@ -322,7 +366,8 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   nodes_.assign(8, 0);
   std::uint32_t path_block[kMaxDepth + 2] = {0, 0};
   auto octant = [&](std::uint64_t code, int level) { return static_cast<std::uint32_t>((code >> (3 * (depth_ - level))) & 7u); };
-  for (std::size_t c = 0; c < cells; ++c) {
+  std::uint32_t first = 0;  // the cell's first voxel: the prefix sum of counts
+  for (std::size_t c = 0; c < cells; first += counts[c], ++c) {
     const std::uint64_t code = cell_code[c];
     for (int level = first_new_level(c); level < depth_; ++level) {
       const std::uint32_t block = static_cast<std::uint32_t>(nodes_.size());
@@ -330,11 +375,13 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
       nodes_.resize(nodes_.size() + 8, 0);
       path_block[level + 1] = block;
     }
-    nodes_[path_block[depth_] + octant(code, depth_)] = ((first[c] + 1) << 3) | (counts[c] - 1u);
+    nodes_[path_block[depth_] + octant(code, depth_)] = ((first + 1) << 3) | (counts[c] - 1u);
   }
+}
 
-  // 5. The dense top: the entries at level T for direct indexing. Three levels below it stay
-  // sparse; small trees are all table (T = D up to 5); the table is capped at 8 MiB (T = 7).
+// The entries at level T for direct indexing. Three levels below it stay sparse; small trees
+// are all table (T = D up to 5); the table is capped at 8 MiB (T = 7).
+void VoxelOctree::build_top_table() {
   top_level_ = std::clamp(depth_ - 3, std::min(depth_, 5), 7);
   const std::uint32_t top_side = 1u << top_level_;
   top_.assign(std::size_t{top_side} * top_side * top_side, 0);
@@ -347,15 +394,6 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
           if ((v = nodes_[v + octant_of(c, shift)]) == 0) break;
         top_[(std::size_t{z} * top_side + y) * top_side + x] = v;
       }
-
-  VoxelizeStats s;
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  s.triangles = scene.triangles.size();
-  s.pairs = total;
-  s.leaves = cells;
-  s.voxels = voxels;
-  s.nodes = nodes_.size();
-  return s;
 }
 
 }  // namespace octgi

@@ -15,6 +15,7 @@
 // thread count. Query: one read of a dense table for the top T = clamp(D - 3, min(D, 5), 7)
 // levels (at most 8 MiB, 1 MiB at D = 9), then D - T block reads.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -160,6 +161,11 @@ class VoxelOctree {
   }
 
  private:
+  void fit_cube(const Scene& scene, int depth);
+  std::vector<std::array<std::uint32_t, 6>> triangle_leaf_ranges(const Scene& scene) const;
+  void build_blocks(const big_vector<std::uint64_t>& cell_code, const big_vector<std::uint8_t>& counts);
+  void build_top_table();
+
   int depth_ = 0;
   vec3 origin_{0.0f};
   float cube_side_ = 1.0f, voxel_side_ = 1.0f, inv_voxel_side_ = 1.0f;

@@ -38,8 +38,8 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
     dvec3 irr_sum;
     double weight;
   };
-  // Returns the clusters of the subtree whose children block starts at `block` (level of the
-  // block's entries = level).
+  // The clusters of the subtree under the node whose entry is nodes[slot] (an entry at `level`),
+  // into out; an interior node's clusters are also stored as its MIP voxels (mip_entry_[slot]).
   auto reduce = [&](auto&& self, std::uint32_t slot, int level, std::vector<Cluster>& out) -> void {
     const std::uint32_t v = nodes[slot];
     out.clear();

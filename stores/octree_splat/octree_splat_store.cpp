@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "stores/common/radix_sort.h"
+#include "stores/common/region_lists.h"
 #include "tracer/core/parallel.h"
 
 namespace octgi {
@@ -80,11 +81,9 @@ void OctreeSplatStore::add_photons(const PhotonList& batch) {
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-namespace {
-
 // Candidate voxels of one photon group, structure of arrays so the per-photon scan vectorizes.
 // Grown by doubling, checked once per leaf, never shrunk: no allocation in the steady state.
-struct SplatCandidates {
+struct OctreeSplatStore::SplatCandidates {
   std::vector<float> px, py, pz, nx, ny, nz;
   std::vector<std::uint32_t> cx, cy, cz, voxel;
   std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
@@ -109,139 +108,146 @@ struct SplatCandidates {
   }
 };
 
-}  // namespace
-
-void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) {
-  // Regions: the cells at region_level_; a photon goes to every region its filter box touches.
-  const int rshift = octree_.depth() - region_level_;
-  const std::uint32_t rside = 1u << region_level_;
-  const std::size_t regions = static_cast<std::size_t>(rside) * rside * rside;
-  auto for_each_region = [&](const SplatPhoton& p, auto&& f) {
-    std::uint32_t lo[3], hi[3];
-    if (!octree_.range_of(p.position, h_, lo, hi)) return;
-    for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
-      for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
-        for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);
-  };
-  std::vector<std::uint32_t> count(regions + 1, 0);
-  for (std::uint32_t i = 0; i < n; ++i) for_each_region(photons[i], [&](std::size_t r) { ++count[r + 1]; });
-  for (std::size_t r = 0; r < regions; ++r) count[r + 1] += count[r];
-  big_vector<std::uint32_t> members(count[regions]);
-  {
-    std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
-    for (std::uint32_t i = 0; i < n; ++i) for_each_region(photons[i], [&](std::size_t r) { members[fill[r]++] = i; });
-  }
-  const double inv_h2 = 1.0 / (static_cast<double>(h_) * h_);
-  const double norm = 3.0 / (kPi * static_cast<double>(h_) * h_);
-  // A loose float radius test first (vectorizable); the exact double test decides.
-  const float h2_loose = h_ * h_ * (1.0f + 1e-5f);
-  // Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
-  // the same cell 2^g leaves wide. One octree enumeration then serves the whole group instead
-  // of one per photon; each photon scans the list with plain array loops. The g chosen
-  // minimizes the expected work per photon: a scan of about (2^g + 2h)^2 candidates (h in
-  // leaves, per surface the group cell crosses), plus its share of building that list, which
-  // costs kListCost scans per candidate and is shared by the group's rho 4^g photons (rho:
-  // this batch's photons per surface leaf). kListCost = 10 was measured (cornell_bunnies,
-  // depths 7-10, default and 8 mm filters: the model's g was the fastest of the g tried).
+// Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
+// the same cell 2^g leaves wide. One octree enumeration then serves the whole group instead of
+// one per photon; each photon scans the list with plain array loops. The g chosen minimizes the
+// expected work per photon: a scan of about (2^g + 2h)^2 candidates (h in leaves, per surface
+// the group cell crosses), plus its share of building that list, which costs kListCost scans
+// per candidate and is shared by the group's rho 4^g photons (rho: this batch's photons per
+// surface leaf). kListCost = 10 was measured (cornell_bunnies, depths 7-10, default and 8 mm
+// filters: the model's g was the fastest of the g tried).
+int OctreeSplatStore::group_shift(std::size_t photons) const {
   constexpr double kListCost = 10.0;
-  const double rho = static_cast<double>(n) / static_cast<double>(std::max<std::size_t>(1, octree_.voxel_count()));
+  const double rho = static_cast<double>(photons) / static_cast<double>(std::max<std::size_t>(1, octree_.voxel_count()));
   const double filter_leaves = 2.0 * h_ / octree_.voxel_side();
   auto work_per_photon = [&](int g) {
     const double side = std::ldexp(1.0, g), reach = side + filter_leaves;
     return reach * reach * (1.0 + kListCost / (rho * side * side));
   };
-  int group_shift = 0;
-  while (group_shift < octree_.depth() && work_per_photon(group_shift + 1) < work_per_photon(group_shift)) ++group_shift;
-  // One photon against its group's candidates: the paper's filter volume (the photon's leaf
-  // range), its facing test and the biweight kernel, accumulated in double.
-  auto splat_one = [&](const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c,
-                       std::size_t& splats) {
-    const std::size_t m = c.size();
-    const float* __restrict px = c.px.data();
-    const float* __restrict py = c.py.data();
-    const float* __restrict pz = c.pz.data();
-    const float* __restrict nx = c.nx.data();
-    const float* __restrict ny = c.ny.data();
-    const float* __restrict nz = c.nz.data();
-    const std::uint32_t* __restrict cx = c.cx.data();
-    const std::uint32_t* __restrict cy = c.cy.data();
-    const std::uint32_t* __restrict cz = c.cz.data();
-    float* __restrict out = c.d2.data();
-    const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
-    const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
-    const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
-    for (std::size_t j = 0; j < m; ++j) {
-      const float dx = px[j] - ox, dy = py[j] - oy, dz = pz[j] - oz;
-      const float d2 = (dx * dx + dy * dy) + dz * dz;
-      const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
-      const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
-      out[j] = (facing > 0.0f) & inside & (d2 < h2_loose) ? d2 : -1.0f;
-    }
-    // Compact the accepted candidates without a branch, then splat them: the accept test's
-    // outcome is data-dependent and would mispredict about once per candidate.
-    std::uint32_t* __restrict hit = c.accepted.data();
-    std::size_t k = 0;
-    for (std::size_t j = 0; j < m; ++j) {
-      hit[k] = static_cast<std::uint32_t>(j);
-      k += out[j] >= 0.0f;
-    }
-    const dvec3 power(p.power);
-    std::size_t accepted = 0;
-    for (std::size_t i = 0; i < k; ++i) {
-      const std::uint32_t j = hit[i];
-      const double t2 = static_cast<double>(out[j]) * inv_h2;
-      const double w = t2 < 1.0 ? norm * (1.0 - t2) * (1.0 - t2) : 0.0;
-      cells_[c.voxel[j]].accum += power * w;
-      accepted += t2 < 1.0;
-    }
-    splats += accepted;
-    return accepted > 0;
-  };
-  std::vector<std::size_t> splat_count(regions, 0);
-  big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
+  int g = 0;
+  while (g < octree_.depth() && work_per_photon(g + 1) < work_per_photon(g)) ++g;
+  return g;
+}
+
+// One photon against its group's candidates: the paper's filter volume (the photon's leaf
+// range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
+// voxels reached.
+std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
+                                        SplatCandidates& c) {
+  const double inv_h2 = 1.0 / (static_cast<double>(h_) * h_);
+  const double norm = 3.0 / (kPi * static_cast<double>(h_) * h_);
+  // A loose float radius test first (vectorizable); the exact double test decides.
+  const float h2_loose = h_ * h_ * (1.0f + 1e-5f);
+  const std::size_t m = c.size();
+  const float* __restrict px = c.px.data();
+  const float* __restrict py = c.py.data();
+  const float* __restrict pz = c.pz.data();
+  const float* __restrict nx = c.nx.data();
+  const float* __restrict ny = c.ny.data();
+  const float* __restrict nz = c.nz.data();
+  const std::uint32_t* __restrict cx = c.cx.data();
+  const std::uint32_t* __restrict cy = c.cy.data();
+  const std::uint32_t* __restrict cz = c.cz.data();
+  float* __restrict out = c.d2.data();
+  const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
+  const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
+  const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
+  for (std::size_t j = 0; j < m; ++j) {
+    const float dx = px[j] - ox, dy = py[j] - oy, dz = pz[j] - oz;
+    const float d2 = (dx * dx + dy * dy) + dz * dz;
+    const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
+    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
+    out[j] = (facing > 0.0f) & inside & (d2 < h2_loose) ? d2 : -1.0f;
+  }
+  // Compact the accepted candidates without a branch, then splat them: the accept test's
+  // outcome is data-dependent and would mispredict about once per candidate.
+  std::uint32_t* __restrict hit = c.accepted.data();
+  std::size_t k = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    hit[k] = static_cast<std::uint32_t>(j);
+    k += out[j] >= 0.0f;
+  }
+  const dvec3 power(p.power);
+  std::size_t accepted = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::uint32_t j = hit[i];
+    const double t2 = static_cast<double>(out[j]) * inv_h2;
+    const double w = t2 < 1.0 ? norm * (1.0 - t2) * (1.0 - t2) : 0.0;
+    cells_[c.voxel[j]].accum += power * w;
+    accepted += t2 < 1.0;
+  }
+  return accepted;
+}
+
+// The photons listed under region r (cells at region_level_, index (z * side + y) * side + x),
+// group by group; only voxels inside the region are written. Returns the splats made.
+std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count,
+                                           std::size_t r, int group, SplatCandidates& cand, std::uint8_t* reached) {
+  const int rshift = octree_.depth() - region_level_;
+  const std::uint32_t rside = 1u << region_level_;
+  const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
+                      rz = static_cast<std::uint32_t>(r / (static_cast<std::size_t>(rside) * rside));
+  const std::uint32_t rlo[3] = {rx << rshift, ry << rshift, rz << rshift};
+  const std::uint32_t rhi[3] = {rlo[0] + (1u << rshift) - 1, rlo[1] + (1u << rshift) - 1, rlo[2] + (1u << rshift) - 1};
   const vec3* normals = octree_.normals().data();
   const vec3* points = center_points_.empty() ? octree_.surface_points().data() : center_points_.data();
+  std::size_t splats = 0;
+  for (std::size_t g = 0; g < count;) {
+    // The group: members whose photon lies in the same group cell as the first one's.
+    std::uint32_t gcell[3] = {0, 0, 0};
+    octree_.cell_of(photons[members[g]].position, gcell);
+    std::uint32_t ulo[3] = {~0u, ~0u, ~0u}, uhi[3] = {0, 0, 0};
+    std::size_t ge = g;
+    cand.ranges.clear();
+    for (; ge < count; ++ge) {
+      const SplatPhoton& p = photons[members[ge]];
+      std::uint32_t c[3] = {0, 0, 0};
+      octree_.cell_of(p.position, c);
+      if (ge > g && ((c[0] ^ gcell[0]) | (c[1] ^ gcell[1]) | (c[2] ^ gcell[2])) >> group) break;
+      // A member's filter box meets the cube (it was assigned a region), so range_of holds.
+      std::array<std::uint32_t, 6>& lh = cand.ranges.emplace_back();
+      octree_.range_of(p.position, h_, lh.data(), lh.data() + 3);
+      for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lh[a]), uhi[a] = std::max(uhi[a], lh[3 + a]);
+    }
+    for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
+    cand.clear();
+    if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
+      octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
+        cand.reserve_more(nv);
+        for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
+      });
+    for (std::size_t i = 0; g < ge; ++g, ++i) {
+      const std::uint32_t* lh = cand.ranges[i].data();
+      const std::size_t accepted = splat_one(photons[members[g]], lh, lh + 3, cand);
+      splats += accepted;
+      if (accepted > 0) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
+    }
+  }
+  return splats;
+}
+
+void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) {
+  // Regions: the cells at region_level_; a photon is listed under every region its filter box
+  // touches, and each region writes only its own voxels.
+  const int rshift = octree_.depth() - region_level_;
+  const std::uint32_t rside = 1u << region_level_;
+  const std::size_t regions = static_cast<std::size_t>(rside) * rside * rside;
+  const RegionLists lists = list_by_region(n, regions, [&](std::size_t i, auto&& f) {
+    std::uint32_t lo[3], hi[3];
+    if (!octree_.range_of(photons[i].position, h_, lo, hi)) return;
+    for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
+      for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
+        for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);
+  });
+  const int group = group_shift(n);
+  std::vector<std::size_t> splat_count(regions, 0);
+  big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
   parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
     SplatCandidates cand;
-    for (std::size_t r = rb; r < re; ++r) {
-      if (count[r] == count[r + 1]) continue;
-      const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
-                          rz = static_cast<std::uint32_t>(r / (static_cast<std::size_t>(rside) * rside));
-      const std::uint32_t rlo[3] = {rx << rshift, ry << rshift, rz << rshift};
-      const std::uint32_t rhi[3] = {rlo[0] + (1u << rshift) - 1, rlo[1] + (1u << rshift) - 1, rlo[2] + (1u << rshift) - 1};
-      std::size_t region_splats = 0;
-      for (std::uint32_t g = count[r]; g < count[r + 1];) {
-        // The group: members whose photon lies in the same group cell as the first one's.
-        std::uint32_t gcell[3] = {0, 0, 0};
-        octree_.cell_of(photons[members[g]].position, gcell);
-        std::uint32_t ulo[3] = {~0u, ~0u, ~0u}, uhi[3] = {0, 0, 0};
-        std::uint32_t ge = g;
-        cand.ranges.clear();
-        for (; ge < count[r + 1]; ++ge) {
-          const SplatPhoton& p = photons[members[ge]];
-          std::uint32_t c[3] = {0, 0, 0};
-          octree_.cell_of(p.position, c);
-          if (ge > g && ((c[0] ^ gcell[0]) | (c[1] ^ gcell[1]) | (c[2] ^ gcell[2])) >> group_shift) break;
-          // A member's filter box meets the cube (it was assigned a region), so range_of holds.
-          std::array<std::uint32_t, 6>& lh = cand.ranges.emplace_back();
-          octree_.range_of(p.position, h_, lh.data(), lh.data() + 3);
-          for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lh[a]), uhi[a] = std::max(uhi[a], lh[3 + a]);
-        }
-        for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
-        cand.clear();
-        if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
-          octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
-            cand.reserve_more(nv);
-            for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
-          });
-        for (std::uint32_t i = 0; g < ge; ++g, ++i) {
-          const std::uint32_t* lh = cand.ranges[i].data();
-          if (splat_one(photons[members[g]], lh, lh + 3, cand, region_splats))
-            std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
-        }
-      }
-      splat_count[r] = region_splats;
-    }
+    for (std::size_t r = rb; r < re; ++r)
+      if (!lists.empty(r))
+        splat_count[r] = splat_region(photons, lists.members.data() + lists.start[r], lists.start[r + 1] - lists.start[r],
+                                      r, group, cand, reached.data());
   });
   for (std::size_t r = 0; r < regions; ++r) splats_ += splat_count[r];
   for (std::uint8_t r : reached) lost_ += r == 0;
