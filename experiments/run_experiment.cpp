@@ -14,15 +14,16 @@
 
 #include "experiments/lib/config.h"
 #include "experiments/lib/csv.h"
-#include "experiments/lib/provenance.h"
-#include "experiments/lib/store_error.h"
-#include "tracer/core/atomic_file.h"
-#include "tracer/core/error.h"
 #include "experiments/lib/metrics.h"
+#include "experiments/lib/provenance.h"
+#include "experiments/lib/reference_cache.h"
+#include "experiments/lib/store_error.h"
 #include "experiments/render/gather.h"
 #include "experiments/render/path_tracer.h"
-#include "tracer/photons/photon_tracer.h"
+#include "tracer/core/atomic_file.h"
+#include "tracer/core/error.h"
 #include "tracer/core/progress.h"
+#include "tracer/photons/photon_tracer.h"
 
 using namespace octgi;
 namespace fs = std::filesystem;
@@ -43,7 +44,8 @@ const std::vector<std::string> kColumns = {
     "experiment", "scene", "store", "engine", "params", "pipeline", "seed", "threads", "commit", "machine", "config",
     "run_index", "repeat", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
     "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rmse", "relmse",
-    "smape", "store_relmse", "store_bias_interior", "store_bias_edges", "reference", "image", "detail"};
+    "relmse_trimmed", "bias", "smape", "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior",
+    "store_bias_edges", "store_points", "store_unreachable", "store_leak", "reference", "reference_key", "reference_noise", "quick", "image", "detail"};
 
 std::string machine_name() {
   utsname u{};
@@ -90,7 +92,9 @@ struct Session {
   int width = 0, height = 0;
   std::optional<Image> reference;
   std::vector<std::uint8_t> mask;  // emitters, at the reference's resolution
-  std::string reference_path;
+  std::string reference_dir, reference_path, reference_key;
+  double reference_noise = 0;
+  bool quick = false;
   std::vector<ReferencePoint> ref_points;
   // Photon lists are traced once per emitted count and reused by the next runs.
   std::size_t cached_emitted = 0;
@@ -98,33 +102,23 @@ struct Session {
   PhotonStats photon_stats;
 };
 
-// The path-traced reference, cached by scene, resolution, samples and seed (OCTGI_REFERENCE_CACHE
-// names the cache folder when set, as the tests do; else results/reference).
+// The path-traced reference (experiments/lib/reference_cache.h), at the render size divided
+// by the reference's downscale.
 void load_or_render_reference(Session& s, const EmbreeTracer& ref_tracer) {
   const ExperimentConfig& cfg = s.cfg;
-  const bool wanted = cfg.reference_enabled && cfg.render != RenderKind::none;
-  if (!wanted) return;
-  const int rw = s.width / cfg.reference_downscale, rh = s.height / cfg.reference_downscale;
-  const char* cache_env = std::getenv("OCTGI_REFERENCE_CACHE");
-  const std::string cache = cache_env && *cache_env ? std::string(cache_env) : s.root + "/results/reference";
-  s.reference_path = cache + "/" + s.scene_name + "_" + std::to_string(rw) + "x" + std::to_string(rh) + "_" +
-                     std::to_string(cfg.reference_spp) + "spp_seed" + std::to_string(cfg.seed) + ".exr";
-  if (fs::exists(s.reference_path)) {
-    s.reference = read_exr(s.reference_path);
-  } else {
-    PathParams pp;
-    pp.width = rw;
-    pp.height = rh;
-    pp.spp = cfg.reference_spp;
-    pp.seed = cfg.seed;
-    pp.threads = s.threads;
-    double secs = 0;
-    s.reference = render_path_traced(s.scene, ref_tracer, pp, &secs);
-    write_exr(*s.reference, s.reference_path);
-    write_png(*s.reference, s.reference_path.substr(0, s.reference_path.size() - 4) + ".png");
-    std::fprintf(stderr, "reference %dx%d, %d spp: %.1f s -> %s\n", rw, rh, cfg.reference_spp, secs, s.reference_path.c_str());
-  }
-  s.mask = emitter_mask(s.scene, ref_tracer, rw, rh);
+  if (!cfg.reference_enabled || cfg.render == RenderKind::none) return;
+  const ReferenceSpec spec{s.width / cfg.reference_downscale, s.height / cfg.reference_downscale, cfg.reference_spp, cfg.seed};
+  auto t0 = std::chrono::steady_clock::now();
+  Reference r = load_or_render_reference(s.scene, ref_tracer, s.reference_dir, s.scene_name, spec, s.threads);
+  if (r.rendered)
+    std::fprintf(stderr, "reference %dx%d, %d spp (two halves): %.1f s, noise relMSE %.3g -> %s\n", spec.width, spec.height,
+                 spec.spp, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), r.noise,
+                 r.path.c_str());
+  s.reference = std::move(r.image);
+  s.reference_path = r.path;
+  s.reference_key = r.key;
+  s.reference_noise = r.noise;
+  s.mask = emitter_mask(s.scene, ref_tracer, spec.width, spec.height);
 }
 
 struct RunResult {
@@ -200,15 +194,22 @@ std::map<std::string, std::string> record(const Session& s, const ExpandedRun& r
       const ImageError err = image_error(downscale(r.image, cfg.reference_downscale), *s.reference, s.mask);
       row["rmse"] = fmt(err.rmse);
       row["relmse"] = fmt(err.relmse);
+      row["relmse_trimmed"] = fmt(err.relmse_trimmed);
+      row["bias"] = fmt(err.bias);
       row["smape"] = fmt(err.smape);
     }
   }
   if (!s.ref_points.empty()) {
     with_store(any, [&](const auto& store, const auto&) {
       const StoreError se = store_error(store, s.ref_points);
-      row["store_relmse"] = fmt(se.relmse);
+      row["store_relmse"] = fmt(se.reachable.relmse);
+      row["store_relmse_trimmed"] = fmt(se.reachable.relmse_trimmed);
+      row["store_bias"] = fmt(se.reachable.bias);
       row["store_bias_interior"] = fmt(se.bias_interior);
       row["store_bias_edges"] = fmt(se.bias_edges);
+      row["store_points"] = std::to_string(se.reachable.samples);
+      row["store_unreachable"] = std::to_string(se.unreachable);
+      row["store_leak"] = fmt(se.leak);
     });
   }
   row["experiment"] = cfg.name;
@@ -240,6 +241,9 @@ std::map<std::string, std::string> record(const Session& s, const ExpandedRun& r
   row["ns_per_query"] = fmt(r.gather.ns_per_query());
   row["memory_bytes"] = std::to_string(r.build.memory_bytes);
   row["reference"] = s.reference ? fs::proximate(s.reference_path, s.root).string() : "";
+  row["reference_key"] = s.reference ? s.reference_key : "";
+  row["reference_noise"] = s.reference ? fmt(s.reference_noise) : "";
+  row["quick"] = s.quick ? "1" : "0";
   row["detail"] = r.build.detail;
   return row;
 }
@@ -256,7 +260,16 @@ int run(const Args& args) {
   if (args.threads >= 0) cfg.threads = args.threads;
   s.threads = cfg.threads > 0 ? cfg.threads : default_threads();
   s.root = OCTGI_SOURCE_DIR;
-  s.out = !args.out.empty() ? args.out : !cfg.output_dir.empty() ? cfg.output_dir : s.root + "/results/" + cfg.name;
+  // --quick runs are smoke runs: they go to results/quick/ (or --out) and their rows say so,
+  // so they never replace real results. The reference cache follows the output: beside an
+  // --out or quick folder, results/reference otherwise; OCTGI_REFERENCE_CACHE overrides both.
+  s.quick = args.quick;
+  const std::string default_out = s.root + (args.quick ? "/results/quick/" : "/results/") + cfg.name;
+  s.out = !args.out.empty() ? args.out : !cfg.output_dir.empty() && !args.quick ? cfg.output_dir : default_out;
+  const char* cache_env = std::getenv("OCTGI_REFERENCE_CACHE");
+  s.reference_dir = cache_env && *cache_env ? std::string(cache_env)
+                    : (!args.out.empty() || args.quick) ? (fs::path(s.out).parent_path() / "reference").string()
+                                                        : s.root + "/results/reference";
   s.scene = load_scene(cfg.scene_path);
   if (cfg.render != RenderKind::none || !cfg.runs.empty()) s.scene.require_lights();
   s.width = cfg.width > 0 ? cfg.width : s.scene.camera.width;

@@ -21,7 +21,7 @@ def main():
         print(f"figure1.py: {path} missing; run build/run_experiment experiments/configs/figure1.toml", file=sys.stderr)
         return 1
     with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+        rows = [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]  # --quick rows are smoke runs, never results
     wanted = [r for r in rows if r["store"] in ("kd_precomputed", "octree_splat")]
     if len(wanted) < 2:
         print("figure1.py: runs.csv needs a kd_precomputed and an octree_splat row", file=sys.stderr)

@@ -17,7 +17,7 @@ def rows(rel):
     if not os.path.exists(path):
         return None
     with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+        return [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]  # --quick rows are smoke runs, never results
 
 
 def f(x, digits=3):

@@ -1,35 +1,71 @@
-// Image error metrics; see metrics.h.
+// Error metrics; see metrics.h.
 #include "experiments/lib/metrics.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace octgi {
+
+RelativeError relative_error(const double* x, const double* r, std::size_t n) {
+  RelativeError e;
+  e.samples = n;
+  if (n == 0) return e;
+  double mean_r = 0, mean_diff = 0, se = 0, sm = 0;
+  for (std::size_t i = 0; i < n; ++i) mean_r += r[i];
+  mean_r /= static_cast<double>(n);
+  const double eps = 1e-2 * mean_r * mean_r;
+  std::vector<double> terms(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = x[i] - r[i];
+    se += d * d;
+    mean_diff += d;
+    // With a black reference (eps = 0) a sample that is also black contributes nothing, one that
+    // is not counts fully: never 0/0.
+    const double denom = r[i] * r[i] + eps;
+    terms[i] = denom > 0 ? d * d / denom : (d == 0 ? 0.0 : 1.0);
+    const double s = std::abs(x[i]) + std::abs(r[i]);
+    if (s > 0) sm += 2.0 * std::abs(d) / s;
+  }
+  const double count = static_cast<double>(n);
+  double total = 0;
+  for (double t : terms) total += t;
+  e.relmse = total / count;
+  // Trimmed: the largest floor(0.1% n) terms dropped.
+  const std::size_t drop = n / 1000;
+  if (drop > 0) {
+    std::nth_element(terms.begin(), terms.end() - static_cast<std::ptrdiff_t>(drop), terms.end());
+    double dropped = 0;
+    for (std::size_t i = n - drop; i < n; ++i) dropped += terms[i];
+    e.relmse_trimmed = (total - dropped) / static_cast<double>(n - drop);
+  } else {
+    e.relmse_trimmed = e.relmse;
+  }
+  e.bias = mean_r > 0 ? mean_diff / count / mean_r : 0.0;
+  e.rmse = std::sqrt(se / count);
+  e.smape = sm / count;
+  return e;
+}
 
 ImageError image_error(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask) {
   if (img.width != ref.width || img.height != ref.height)
     throw std::invalid_argument("image_error: image " + std::to_string(img.width) + "x" + std::to_string(img.height) +
                                 " vs reference " + std::to_string(ref.width) + "x" + std::to_string(ref.height));
-  double se = 0, rel = 0, sm = 0;
-  std::size_t n = 0;
+  std::vector<double> x, r;
+  x.reserve(3 * img.pixels.size());
+  r.reserve(3 * img.pixels.size());
+  std::size_t pixels = 0;
   for (std::size_t i = 0; i < img.pixels.size(); ++i) {
     if (!mask.empty() && mask[i]) continue;
-    ++n;
+    ++pixels;
     for (int c = 0; c < 3; ++c) {
-      const double a = img.pixels[i][c], b = ref.pixels[i][c];
-      const double d = a - b;
-      se += d * d;
-      rel += d * d / (b * b + 0.01);
-      const double denom = std::abs(a) + std::abs(b);
-      if (denom > 0) sm += 2.0 * std::abs(d) / denom;
+      x.push_back(img.pixels[i][c]);
+      r.push_back(ref.pixels[i][c]);
     }
   }
   ImageError e;
-  e.pixels = n;
-  if (n == 0) return e;
-  const double count = 3.0 * static_cast<double>(n);
-  e.rmse = std::sqrt(se / count);
-  e.relmse = rel / count;
-  e.smape = sm / count;
+  static_cast<RelativeError&>(e) = relative_error(x.data(), r.data(), x.size());
+  e.pixels = pixels;
   return e;
 }
 

@@ -1,6 +1,17 @@
-// Image error against a reference, emitters masked out: RMSE, relMSE (epsilon 0.01, as in
-// Rousselle et al. 2011), SMAPE (symmetric mean absolute percentage error, 0..2 per channel).
-// All averaged over unmasked pixels and the three channels. O(pixels).
+// The project's one error definition, for images and store-level error alike (results/README.md):
+//   relMSE = mean_i (x_i - r_i)^2 / (r_i^2 + eps),   eps = 1e-2 mean(r)^2,
+// over the compared samples i (unmasked pixels x channels, or query points), mean(r) the
+// reference's mean over the same samples. Scale-free: scaling image and reference together
+// leaves it unchanged (the absolute eps = 0.01 used before weighted a sample of value 0.1 as
+// 100x its MSE and one of value 10 as its MSE), and eps caps a dark sample's weight at
+// 100 / mean(r)^2 where a pure relative error would divide by zero.
+//   relmse_trimmed: the same mean without the largest 0.1% of the per-sample terms (one
+//     firefly pixel then cannot decide a comparison);
+//   bias: mean(x - r) / mean(r), the signed relative bias of the whole;
+//   rmse and smape (symmetric mean absolute percentage error, 0..2) as before.
+// Emitters are masked in images (emitter_mask): a pixel partly covered by a light carries its
+// radiance in proportion to the sampling pattern's coverage, which would swamp every metric.
+// Cost: O(samples log samples) (the trim sorts the terms).
 #pragma once
 #include <vector>
 
@@ -9,17 +20,22 @@
 
 namespace octgi {
 
-struct ImageError {
-  double rmse = 0, relmse = 0, smape = 0;
+struct RelativeError {
+  double relmse = 0, relmse_trimmed = 0, bias = 0, rmse = 0, smape = 0;
+  std::size_t samples = 0;
+};
+
+// x[i] against r[i] for i < n (every sample compared).
+RelativeError relative_error(const double* x, const double* r, std::size_t n);
+
+struct ImageError : RelativeError {
   std::size_t pixels = 0;  // unmasked pixels compared
 };
 
 // mask[i] != 0 excludes pixel i (empty mask: compare all). Sizes must match (else throws).
 ImageError image_error(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask = {});
 
-// Pixels that see an emitter's front side at their centre or any corner: pixels partly covered
-// by a light carry its radiance (17 in the Cornell box) in proportion to a sampling pattern's
-// coverage, which would swamp every metric with anti-aliasing noise.
+// Pixels that see an emitter's front side at their centre or any corner.
 template <Tracer T>
 std::vector<std::uint8_t> emitter_mask(const Scene& scene, const T& tracer, int width, int height) {
   Camera cam = scene.camera;

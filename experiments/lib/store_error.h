@@ -3,9 +3,11 @@
 // for points near edges and corners. A point is "near an edge" when a probe ray along any of 8
 // tangent directions, lifted off the surface by 1e-4 of the scene diagonal, meets other
 // geometry within 2% of the scene diagonal: a geometric test, the same for every store.
+// The error itself has the one definition of experiments/lib/metrics.h.
 #pragma once
 #include <vector>
 
+#include "experiments/lib/metrics.h"
 #include "experiments/lib/ray_sets.h"
 #include "stores/irradiance_store.h"
 #include "tracer/core/parallel.h"
@@ -19,11 +21,17 @@ struct ReferencePoint {
   bool near_edge;
 };
 
+// The error definition of experiments/lib/metrics.h on luminance, over the reachable points
+// (reference > 0). Points no light path reaches (a reference of exactly 0: behind a light quad,
+// inside closed geometry) are counted and their estimates reported as a leak, never averaged
+// as ratios.
 struct StoreError {
-  double relmse = 0;         // mean over points of (E - E_ref)^2 / (E_ref^2 + 0.01 mean(E_ref)^2)
+  RelativeError reachable;
   double bias_interior = 0;  // mean relative error (E / E_ref - 1), interior points
   double bias_edges = 0;     // the same, points near edges and corners
   std::size_t interior = 0, edges = 0;
+  std::size_t unreachable = 0;
+  double leak = 0;           // mean estimate at unreachable points / mean reference of the reachable
 };
 
 template <Tracer T>
@@ -53,17 +61,25 @@ std::vector<ReferencePoint> reference_points(const Scene& scene, const T& tracer
 template <IrradianceStore S>
 StoreError store_error(const S& store, const std::vector<ReferencePoint>& pts) {
   StoreError e;
-  double mean_ref = 0;
-  for (const auto& p : pts) mean_ref += luminance(p.irradiance);
-  mean_ref /= std::max<std::size_t>(1, pts.size());
+  std::vector<double> est, ref;
+  double leaked = 0;
   for (const auto& p : pts) {
-    const double ref = luminance(p.irradiance), est = luminance(store.irradiance(p.position, p.normal));
-    e.relmse += (est - ref) * (est - ref) / (ref * ref + 0.01 * mean_ref * mean_ref);
-    if (ref <= 0) continue;
-    (p.near_edge ? e.bias_edges : e.bias_interior) += est / ref - 1.0;
+    const double r = luminance(p.irradiance), x = luminance(store.irradiance(p.position, p.normal));
+    if (!(r > 0)) {
+      ++e.unreachable;
+      leaked += x;
+      continue;
+    }
+    est.push_back(x);
+    ref.push_back(r);
+    (p.near_edge ? e.bias_edges : e.bias_interior) += x / r - 1.0;
     ++(p.near_edge ? e.edges : e.interior);
   }
-  e.relmse /= std::max<std::size_t>(1, pts.size());
+  e.reachable = relative_error(est.data(), ref.data(), est.size());
+  double mean_ref = 0;
+  for (double r : ref) mean_ref += r;
+  if (!ref.empty()) mean_ref /= static_cast<double>(ref.size());
+  if (e.unreachable && mean_ref > 0) e.leak = leaked / static_cast<double>(e.unreachable) / mean_ref;
   if (e.interior) e.bias_interior /= e.interior;
   if (e.edges) e.bias_edges /= e.edges;
   return e;

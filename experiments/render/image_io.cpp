@@ -7,6 +7,7 @@
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
 #include <png.h>
 
 #include <cstdio>
@@ -20,13 +21,14 @@
 
 namespace octgi {
 
-void write_exr(const Image& img, const std::string& path) {
+void write_exr(const Image& img, const std::string& path, const ExrAttributes& attributes) {
   make_parent_dirs(path);
   std::string tmp = temp_path_for(path);
   try {
     Imf::Header header(img.width, img.height);
     const char* names[3] = {"R", "G", "B"};
     for (const char* n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+    for (const auto& [name, value] : attributes) header.insert(name, Imf::StringAttribute(value));
     Imf::OutputFile file(tmp.c_str(), header);
     Imf::FrameBuffer fb;
     char* base = const_cast<char*>(reinterpret_cast<const char*>(img.pixels.data()));
@@ -57,6 +59,19 @@ Image read_exr(const std::string& path) {
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y, dw.max.y);
     return img;
+  } catch (const std::exception& e) {
+    throw InputError(path, 0, "exr", e.what());
+  }
+}
+
+ExrAttributes read_exr_attributes(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, 0, "file", "cannot open (missing)");
+  try {
+    Imf::InputFile file(path.c_str());
+    ExrAttributes out;
+    for (auto it = file.header().begin(); it != file.header().end(); ++it)
+      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute())) out.emplace_back(it.name(), s->value());
+    return out;
   } catch (const std::exception& e) {
     throw InputError(path, 0, "exr", e.what());
   }

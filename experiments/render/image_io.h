@@ -3,6 +3,7 @@
 // interrupted run never leaves a truncated image that looks valid.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tracer/core/math.h"
@@ -18,8 +19,13 @@ struct Image {
   const Rgb& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 
-void write_exr(const Image& img, const std::string& path);  // 32-bit float channels
-Image read_exr(const std::string& path);                      // throws InputError when unreadable
+// String attributes carried in an EXR header (name, value), e.g. a reference's cache key.
+using ExrAttributes = std::vector<std::pair<std::string, std::string>>;
+
+void write_exr(const Image& img, const std::string& path, const ExrAttributes& attributes = {});  // float channels
+Image read_exr(const std::string& path);  // throws InputError when unreadable
+// The header's string attributes (throws InputError when unreadable).
+ExrAttributes read_exr_attributes(const std::string& path);
 // Exposure multiplies before the sRGB curve; values clamp to [0, 1].
 void write_png(const Image& img, const std::string& path, float exposure = 1.0f);
 

@@ -17,6 +17,11 @@
 
 namespace octgi {
 
+// Bumped whenever this file changes what the path tracer computes: it is part of every
+// reference's cache key (experiments/lib/reference_cache.h), so old references are not reused.
+// 2: rank-1 lattice samples for every count (experiments/render/sampling.h).
+inline constexpr int kPathTracerVersion = 2;
+
 struct PathParams {
   int width = 0, height = 0;  //!< 0: the scene camera's resolution
   int spp = 64;               //!< stratified samples per pixel

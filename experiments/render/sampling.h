@@ -5,14 +5,12 @@
 
 namespace octgi::detail {
 
-// Stratified sample k of n in 2D: a grid when n is a square, else a Fibonacci lattice.
+// Sample k of n in 2D: a rank-1 lattice (k / n, frac(k / phi)), the Fibonacci lattice's
+// generator for any n, shifted by (shift_u, shift_v) modulo 1 (Cranley-Patterson rotation, a
+// fresh shift per pixel). Every n gets the same kind of point set: the regular grid once used
+// for square n, with one shared shift, was measurably noisier at 16 and 64 gather rays than at
+// the counts beside them (issue 11).
 inline void stratified_2d(int k, int n, float shift_u, float shift_v, float& u, float& v) {
-  int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
-  if (side * side == n) {
-    u = (static_cast<float>(k % side) + shift_u) / static_cast<float>(side);
-    v = (static_cast<float>(k / side) + shift_v) / static_cast<float>(side);
-    return;
-  }
   u = (static_cast<float>(k) + shift_u) / static_cast<float>(n);
   float f = static_cast<float>(k) * 0.61803398875f + shift_v;
   v = f - std::floor(f);

@@ -1,0 +1,123 @@
+// The one error definition (experiments/lib/metrics.h) on images and points with known answers,
+// and store-level error (experiments/lib/store_error.h) on a synthetic store of known bias.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "experiments/lib/metrics.h"
+#include "experiments/lib/store_error.h"
+
+namespace octgi {
+namespace {
+
+Image constant(int w, int h, Rgb c) {
+  Image img(w, h);
+  for (Rgb& p : img.pixels) p = c;
+  return img;
+}
+
+TEST(Metrics, IdenticalImagesHaveZeroErrorAndBias) {
+  const Image a = constant(8, 8, Rgb(0.3f, 0.5f, 0.7f));
+  const ImageError e = image_error(a, a);
+  EXPECT_EQ(e.relmse, 0.0);
+  EXPECT_EQ(e.relmse_trimmed, 0.0);
+  EXPECT_EQ(e.bias, 0.0);
+  EXPECT_EQ(e.pixels, 64u);
+}
+
+TEST(Metrics, UniformTenPercentExcessGivesTheClosedFormRelMseAndBias) {
+  // x = 1.1 r, r constant: term = (0.1 r)^2 / (r^2 + 0.01 r^2) = 0.01 / 1.01; bias = +0.1.
+  const Image ref = constant(10, 10, Rgb(2.0f));
+  const Image img = constant(10, 10, Rgb(2.2f));
+  const ImageError e = image_error(img, ref);
+  EXPECT_NEAR(e.relmse, 0.01 / 1.01, 1e-6);
+  EXPECT_NEAR(e.bias, 0.1, 1e-6);
+  EXPECT_NEAR(e.rmse, 0.2, 1e-6);
+}
+
+TEST(Metrics, RelMseIsScaleFree) {
+  Image ref(16, 16), img(16, 16);
+  for (std::size_t i = 0; i < ref.pixels.size(); ++i) {
+    ref.pixels[i] = Rgb(0.01f + 0.1f * static_cast<float>(i % 7));
+    img.pixels[i] = ref.pixels[i] * (1.0f + 0.05f * static_cast<float>(i % 3));
+  }
+  const ImageError small = image_error(img, ref);
+  for (Rgb& p : ref.pixels) p *= 1000.0f;
+  for (Rgb& p : img.pixels) p *= 1000.0f;
+  const ImageError large = image_error(img, ref);
+  EXPECT_NEAR(large.relmse / small.relmse, 1.0, 1e-5);
+  EXPECT_NEAR(large.bias, small.bias, 1e-6);
+}
+
+TEST(Metrics, TrimmedRelMseDropsOneFireflyButTheMeanKeepsIt) {
+  const Image ref = constant(40, 40, Rgb(1.0f));  // 4800 samples: the trim drops the top 4
+  Image img = ref;
+  img.at(3, 5) = Rgb(100.0f);
+  const ImageError e = image_error(img, ref);
+  EXPECT_NEAR(e.relmse, 3 * 99.0 * 99.0 / 1.01 / 4800.0, 1e-3);
+  EXPECT_EQ(e.relmse_trimmed, 0.0);
+}
+
+TEST(Metrics, MaskedPixelsAreNotCompared) {
+  const Image ref = constant(4, 4, Rgb(1.0f));
+  Image img = ref;
+  img.at(1, 1) = Rgb(50.0f);
+  std::vector<std::uint8_t> mask(16, 0);
+  mask[1 * 4 + 1] = 1;
+  const ImageError e = image_error(img, ref, mask);
+  EXPECT_EQ(e.relmse, 0.0);
+  EXPECT_EQ(e.pixels, 15u);
+}
+
+TEST(Metrics, BlackReferenceGivesNoNan) {
+  const Image ref = constant(4, 4, Rgb(0.0f));
+  const ImageError same = image_error(ref, ref);
+  EXPECT_EQ(same.relmse, 0.0);
+  const ImageError lit = image_error(constant(4, 4, Rgb(1.0f)), ref);
+  EXPECT_TRUE(std::isfinite(lit.relmse));
+  EXPECT_EQ(lit.relmse, 1.0);
+}
+
+TEST(Metrics, DifferentSizesAreRefused) {
+  EXPECT_THROW(image_error(constant(4, 4, Rgb(1.0f)), constant(4, 5, Rgb(1.0f))), std::invalid_argument);
+}
+
+// A store that answers a fixed multiple of the known reference at each point, and 0.5 where
+// the reference is 0 (a leak).
+struct ScaledStore {
+  struct Params {
+    template <class V>
+    void visit(V&) {}
+  };
+  static constexpr std::string_view name = "scaled";
+  const std::vector<ReferencePoint>* points = nullptr;
+  float scale = 1.0f;
+  BuildStats build(const Scene&, const PhotonList&, const Params&, const BuildContext& = {}) { return {}; }
+  Rgb irradiance(const vec3& x, const vec3&) const {
+    for (const auto& p : *points)
+      if (p.position == x) return p.irradiance == Rgb(0.0f) ? Rgb(0.5f) : p.irradiance * scale;
+    return Rgb(0.0f);
+  }
+  std::size_t memory_bytes() const { return 0; }
+};
+static_assert(IrradianceStore<ScaledStore>);
+
+TEST(StoreErrorMetric, KnownBiasAndUnreachablePointsAreReportedApart) {
+  std::vector<ReferencePoint> pts;
+  for (int i = 0; i < 100; ++i)
+    pts.push_back(ReferencePoint{vec3(static_cast<float>(i), 0, 0), vec3(0, 1, 0), Rgb(i < 90 ? 1.0f : 0.0f), i % 2 == 0});
+  ScaledStore store;
+  store.points = &pts;
+  store.scale = 1.2f;
+  const StoreError e = store_error(store, pts);
+  EXPECT_EQ(e.unreachable, 10u);
+  EXPECT_EQ(e.reachable.samples, 90u);
+  EXPECT_NEAR(e.reachable.bias, 0.2, 1e-6);
+  EXPECT_NEAR(e.reachable.relmse, 0.04 / 1.01, 1e-6);
+  EXPECT_NEAR(e.bias_interior, 0.2, 1e-6);
+  EXPECT_NEAR(e.bias_edges, 0.2, 1e-6);
+  EXPECT_NEAR(e.leak, 0.5, 1e-6);  // mean answer 0.5 at unreachable points, reference mean 1
+}
+
+}  // namespace
+}  // namespace octgi
