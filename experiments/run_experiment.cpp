@@ -22,6 +22,7 @@
 #include "experiments/render/path_tracer.h"
 #include "tracer/core/atomic_file.h"
 #include "tracer/core/error.h"
+#include "tracer/core/memory_usage.h"
 #include "tracer/core/progress.h"
 #include "tracer/photons/photon_tracer.h"
 
@@ -43,9 +44,10 @@ struct Args {
 const std::vector<std::string> kColumns = {
     "experiment", "scene", "store", "engine", "params", "pipeline", "seed", "threads", "commit", "machine", "config",
     "run_index", "repeat", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
-    "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rmse", "relmse",
+    "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes", "rss_peak_bytes", "rmse", "relmse",
     "relmse_trimmed", "bias", "smape", "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior",
-    "store_bias_edges", "store_points", "store_unreachable", "store_leak", "reference", "reference_key", "reference_noise", "quick", "image", "detail"};
+    "store_bias_edges", "store_points", "store_unreachable", "store_leak", "noise_relmse", "converged_relmse", "store_image_relmse", "reference", "reference_key", "reference_noise",
+    "quick", "image", "detail"};
 
 std::string machine_name() {
   utsname u{};
@@ -126,6 +128,13 @@ struct RunResult {
   double trace_s = 0;
   Image image;
   GatherStats gather;
+  // [error] decompose: the same render with another pixel seed, and a converged one.
+  Image other_seed, converged;
+  double samples_ratio = 0;  // the run's samples per pixel over the converged render's
+  // Resident memory before the photon phase and its peak during tracing and build: the photon
+  // list (pipeline list) counts in the peak when this run traced it, in `before` when a
+  // previous run did; the streaming pipeline never holds one.
+  std::size_t rss_before = 0, rss_peak = 0;
 };
 
 // Photons into the store: splatted while they are traced (pipeline "stream", for a streaming
@@ -162,7 +171,10 @@ RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTr
   const ExperimentConfig& cfg = s.cfg;
   with_tracer(tracer, [&](const auto& tr) {
     with_store(any, [&](auto& store, auto& params) {
+      const bool peak_ok = reset_peak_resident();
+      r.rss_before = resident_bytes();
       trace_and_build(s, run, tr, store, params, r);
+      r.rss_peak = peak_ok ? peak_resident_bytes() : 0;
       if (cfg.render == RenderKind::direct_visualization || cfg.render == RenderKind::final_gather) {
         GatherParams gp;
         gp.mode = cfg.render == RenderKind::final_gather ? RenderMode::final_gather : RenderMode::direct_visualization;
@@ -174,6 +186,20 @@ RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTr
         gp.seed = cfg.seed;
         gp.threads = s.threads;
         r.image = render_gather(s.scene, tr, store, gp, &r.gather);
+        if (cfg.decompose && s.reference) {
+          GatherParams other = gp;
+          other.seed = cfg.seed ^ 0x2545f4914f6cdd1dull;  // the pixel seed only: photons and store unchanged
+          r.other_seed = render_gather(s.scene, tr, store, other);
+          GatherParams conv = gp;
+          conv.seed = cfg.seed ^ 0x7f4a7c159e3779b9ull;
+          conv.spp = cfg.converged_spp;
+          conv.gather_rays = cfg.converged_gather_rays;
+          conv.direct_samples = std::max(1, cfg.direct_samples) * 4;
+          r.converged = render_gather(s.scene, tr, store, conv);
+          const bool fg = gp.mode == RenderMode::final_gather;
+          r.samples_ratio = static_cast<double>(gp.spp) * (fg ? std::max(1, gp.gather_rays) : 1) /
+                            (static_cast<double>(conv.spp) * (fg ? conv.gather_rays : 1));
+        }
       }
     });
   });
@@ -197,6 +223,16 @@ std::map<std::string, std::string> record(const Session& s, const ExpandedRun& r
       row["relmse_trimmed"] = fmt(err.relmse_trimmed);
       row["bias"] = fmt(err.bias);
       row["smape"] = fmt(err.smape);
+      if (r.converged.width > 0) {
+        // relMSE ~ store error + noise + reference noise (metrics.h, decompose_error).
+        const int f = cfg.reference_downscale;
+        const ErrorDecomposition d = decompose_error(downscale(r.image, f), downscale(r.other_seed, f),
+                                                     downscale(r.converged, f), r.samples_ratio, *s.reference,
+                                                     s.reference_noise, s.mask);
+        row["noise_relmse"] = fmt(d.noise);
+        row["converged_relmse"] = fmt(d.converged);
+        row["store_image_relmse"] = fmt(d.store);
+      }
     }
   }
   if (!s.ref_points.empty()) {
@@ -240,6 +276,8 @@ std::map<std::string, std::string> record(const Session& s, const ExpandedRun& r
   row["queries"] = std::to_string(r.gather.queries);
   row["ns_per_query"] = fmt(r.gather.ns_per_query());
   row["memory_bytes"] = std::to_string(r.build.memory_bytes);
+  row["rss_before_bytes"] = std::to_string(r.rss_before);
+  row["rss_peak_bytes"] = r.rss_peak ? std::to_string(r.rss_peak) : "";
   row["reference"] = s.reference ? fs::proximate(s.reference_path, s.root).string() : "";
   row["reference_key"] = s.reference ? s.reference_key : "";
   row["reference_noise"] = s.reference ? fmt(s.reference_noise) : "";

@@ -6,6 +6,7 @@
 
 #include "experiments/lib/metrics.h"
 #include "experiments/lib/store_error.h"
+#include "tracer/core/rng.h"
 
 namespace octgi {
 namespace {
@@ -117,6 +118,35 @@ TEST(StoreErrorMetric, KnownBiasAndUnreachablePointsAreReportedApart) {
   EXPECT_NEAR(e.bias_interior, 0.2, 1e-6);
   EXPECT_NEAR(e.bias_edges, 0.2, 1e-6);
   EXPECT_NEAR(e.leak, 0.5, 1e-6);  // mean answer 0.5 at unreachable points, reference mean 1
+}
+
+}  // namespace
+}  // namespace octgi
+
+namespace octgi {
+namespace {
+
+// Synthetic renders of known bias b and known noise sigma (relative): each pixel of a run is
+// r (1 + b) + r sigma z, z = +-1 in a fixed pattern, the other seed's z independent of it, and
+// a converged render has the bias and 1/16 of the noise variance. Then noise = sigma^2 / 1.01,
+// store = b^2 / 1.01, and the decomposition recovers both.
+TEST(ErrorDecomposition, SyntheticStoreOfKnownBiasAndNoiseIsRecovered) {
+  const int w = 64, h = 64;
+  const double b = 0.05, sigma = 0.1;
+  Image ref(w, h), run(w, h), other(w, h), conv(w, h);
+  Pcg32 rng(3, 4);
+  for (std::size_t i = 0; i < ref.pixels.size(); ++i) {
+    const float r = 1.0f;
+    auto z = [&] { return rng.uniform() < 0.5f ? -1.0f : 1.0f; };
+    ref.pixels[i] = Rgb(r);
+    run.pixels[i] = Rgb(r * (1 + b) + r * sigma * z());
+    other.pixels[i] = Rgb(r * (1 + b) + r * sigma * z());
+    conv.pixels[i] = Rgb(r * (1 + b) + r * sigma / 4 * z());
+  }
+  const ErrorDecomposition d = decompose_error(run, other, conv, 1.0 / 16.0, ref, 0.0);
+  EXPECT_NEAR(d.noise, sigma * sigma / 1.01, 0.1 * sigma * sigma);
+  EXPECT_NEAR(d.store, b * b / 1.01, 0.1 * b * b);
+  EXPECT_NEAR(d.total, d.store + d.noise, 0.15 * d.total);
 }
 
 }  // namespace

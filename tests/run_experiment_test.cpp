@@ -73,6 +73,31 @@ TEST(RunExperiment, StreamPipelineNeedsAStreamingStore) {
                       "c.toml:14: run.pipeline: 'stream' needs a store that takes photons while they are traced");
 }
 
+TEST(RunExperiment, DecomposedErrorAddsUpToTheRunsRelMse) {
+  const std::string dir = test::temp_dir();
+  const std::string cfg = test::write_file(
+      dir, "c.toml",
+      "experiment = \"t\"\nscene = \"" + test::scene_path("cornell") +
+          "\"\nseed = 3\n[photons]\nemitted = 20000\n[render]\nmode = \"final_gather\"\nwidth = 16\nheight = 16\n"
+          "gather_rays = 16\n[reference]\nspp = 64\n[error]\ndecompose = true\nconverged_spp = 4\n"
+          "converged_gather_rays = 64\n[[run]]\nstore = \"kd_knn\"\n");
+  ASSERT_EQ(run_tool(cfg + " --out " + dir + "/out", dir).code, 0);
+  const auto rows = test::read_csv(dir + "/out/runs.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  auto value = [&](const char* name) {
+    const int c = test::column(rows[0], name);
+    EXPECT_GE(c, 0) << name;
+    return c < 0 || rows[1][c].empty() ? -1.0 : std::stod(rows[1][c]);
+  };
+  const double total = value("relmse"), noise = value("noise_relmse"), store = value("store_image_relmse"),
+               ref = value("reference_noise"), converged = value("converged_relmse");
+  EXPECT_GT(noise, 0.0);
+  EXPECT_GT(ref, 0.0);
+  EXPECT_LT(converged, total);  // 16x the samples: less noise
+  // The parts add up to the whole within the cross terms' and estimates' slack.
+  EXPECT_NEAR(store + noise + ref, total, 0.35 * total);
+}
+
 TEST(RunExperiment, MissingSceneNamesFileLineAndKey) {
   expect_config_error("[[run]]\nstore = \"kd_knn\"\n", "c.toml:2: scene: scene file '/no/such/scene.toml' not found",
                       "/no/such/scene.toml");
@@ -100,7 +125,8 @@ TEST(RunExperiment, MergedShardsEqualTheSingleRunExceptTimes) {
   auto a = test::read_csv(dir + "/all/runs.csv"), b = test::read_csv(dir + "/merged.csv");
   ASSERT_EQ(a.size(), 7u);  // header + 6 runs
   ASSERT_EQ(a.size(), b.size());
-  const std::vector<std::string> times = {"trace_s", "build_s", "render_s", "ns_per_query", "detail", "threads"};
+  const std::vector<std::string> times = {"trace_s", "build_s", "render_s", "ns_per_query", "detail", "threads",
+                                          "rss_before_bytes", "rss_peak_bytes"};  // measured, not computed
   for (std::size_t c = 0; c < a[0].size(); ++c) {
     if (std::find(times.begin(), times.end(), a[0][c]) != times.end()) continue;
     for (std::size_t r = 1; r < a.size(); ++r) EXPECT_EQ(a[r][c], b[r][c]) << "column " << a[0][c] << " row " << r;

@@ -62,7 +62,8 @@ TEST(StoreRegistry, TheKeptConfigCopyReproducesTheRows) {
   EXPECT_EQ(a[1][seed], "7");  // the override is in the copy
   for (std::size_t c = 0; c < a[0].size(); ++c) {
     const std::string& name = a[0][c];
-    if (name.ends_with("_s") || name == "ns_per_query" || name == "detail" || name == "config") continue;
+    if (name.ends_with("_s") || name.starts_with("rss_") || name == "ns_per_query" || name == "detail" || name == "config")
+      continue;  // times and memory readings are measured, not computed
     for (std::size_t r = 1; r < a.size(); ++r) EXPECT_EQ(a[r][c], b[r][c]) << "column " << name << " row " << r;
   }
 }

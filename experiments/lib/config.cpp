@@ -112,6 +112,13 @@ void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig&
     if (const toml::node* n = r->get("spp")) c.reference_spp = static_cast<int>(in.integer(*n, "reference.spp", 1, 1 << 20));
     if (const toml::node* n = r->get("downscale")) c.reference_downscale = static_cast<int>(in.integer(*n, "reference.downscale", 1, 64));
   }
+  if (const toml::table* r = root["error"].as_table()) {
+    in.only(*r, {"decompose", "converged_spp", "converged_gather_rays"}, "error");
+    if (const toml::node* n = r->get("decompose")) c.decompose = in.boolean(*n, "error.decompose");
+    if (const toml::node* n = r->get("converged_spp")) c.converged_spp = static_cast<int>(in.integer(*n, "error.converged_spp", 1, 1 << 16));
+    if (const toml::node* n = r->get("converged_gather_rays"))
+      c.converged_gather_rays = static_cast<int>(in.integer(*n, "error.converged_gather_rays", 1, 1 << 16));
+  }
   if (const toml::table* r = root["store_error"].as_table()) {
     in.only(*r, {"points", "samples"}, "store_error");
     if (const toml::node* n = r->get("points")) c.store_error_points = static_cast<int>(in.integer(*n, "store_error.points", 0, 1 << 20));
@@ -197,7 +204,7 @@ ExperimentConfig load_config(const std::string& path, const std::vector<std::str
   toml::table root = parse_config_file(path);
   for (const auto& o : overrides) apply_override(root, o);
   in.only(root, {"experiment", "description", "scene", "seed", "threads", "tracer", "photons", "render", "reference",
-                 "store_error", "run", "output"}, "");
+                 "store_error", "error", "run", "output"}, "");
   ExperimentConfig c;
   c.path = path;
   read_top(in, root, c);
@@ -225,6 +232,8 @@ void make_quick(ExperimentConfig& c) {
   c.reference_spp = std::max(16, c.reference_spp / 8);
   c.store_error_points = std::min(c.store_error_points, 64);
   c.store_error_samples = std::max(16, c.store_error_samples / 8);
+  c.converged_spp = std::max(2, c.converged_spp / 4);
+  c.converged_gather_rays = std::max(16, c.converged_gather_rays / 4);
 }
 
 }  // namespace octgi

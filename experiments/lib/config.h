@@ -32,6 +32,10 @@ struct ExperimentConfig {
   bool reference_enabled = true;
   int reference_spp = 256, reference_downscale = 1;
   int store_error_points = 0, store_error_samples = 256;  // [store_error]: 0 points = off
+  // [error]: decompose each run's image error into store error, Monte Carlo noise and reference
+  // noise (two more renders per run: one with another pixel seed, one converged).
+  bool decompose = false;
+  int converged_spp = 16, converged_gather_rays = 256;
   std::string output_dir;
   std::string effective_toml;  // the config as run (overrides applied), kept beside its results
   std::vector<ExpandedRun> runs;

@@ -47,6 +47,41 @@ RelativeError relative_error(const double* x, const double* r, std::size_t n) {
   return e;
 }
 
+double difference_noise(const Image& a, const Image& b, const Image& ref, double weight,
+                        const std::vector<std::uint8_t>& mask) {
+  if (a.pixels.size() != ref.pixels.size() || b.pixels.size() != ref.pixels.size())
+    throw std::invalid_argument("difference_noise: image sizes differ");
+  double mean = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < ref.pixels.size(); ++i)
+    if (mask.empty() || !mask[i])
+      for (int c = 0; c < 3; ++c) mean += ref.pixels[i][c], ++count;
+  if (!count) return 0;
+  mean /= static_cast<double>(count);
+  const double eps = 1e-2 * mean * mean;
+  double sum = 0;
+  for (std::size_t i = 0; i < ref.pixels.size(); ++i) {
+    if (!mask.empty() && mask[i]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double d = static_cast<double>(a.pixels[i][c]) - b.pixels[i][c], r = ref.pixels[i][c];
+      const double denom = r * r + eps;
+      if (denom > 0) sum += weight * d * d / denom;
+    }
+  }
+  return sum / static_cast<double>(count);
+}
+
+ErrorDecomposition decompose_error(const Image& run, const Image& other_seed, const Image& converged, double samples_ratio,
+                                   const Image& ref, double reference_noise, const std::vector<std::uint8_t>& mask) {
+  ErrorDecomposition d;
+  d.total = image_error(run, ref, mask).relmse;
+  d.noise = difference_noise(run, other_seed, ref, 0.5, mask);
+  d.converged = image_error(converged, ref, mask).relmse;
+  d.reference_noise = reference_noise;
+  d.store = d.converged - d.noise * samples_ratio - reference_noise;
+  return d;
+}
+
 ImageError image_error(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask) {
   if (img.width != ref.width || img.height != ref.height)
     throw std::invalid_argument("image_error: image " + std::to_string(img.width) + "x" + std::to_string(img.height) +

@@ -35,6 +35,26 @@ struct ImageError : RelativeError {
 // mask[i] != 0 excludes pixel i (empty mask: compare all). Sizes must match (else throws).
 ImageError image_error(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask = {});
 
+// Noise measured from two independent estimates a and b of the same image: the mean over
+// unmasked samples of weight (a - b)^2 / (ref^2 + eps), eps as in relMSE (from ref's mean).
+// weight 1/2: the expected relMSE contribution of the noise of one of two i.i.d. renders;
+// weight na nb / (na + nb)^2: that of their sample-weighted average (a reference's halves).
+double difference_noise(const Image& a, const Image& b, const Image& ref, double weight,
+                        const std::vector<std::uint8_t>& mask = {});
+
+// A run's image error split into its causes, each measured (relMSE units):
+//   noise      Monte Carlo noise of the run: two renders differing only in the pixel seed;
+//   converged  relMSE of a converged render with the same store (many more samples);
+//   store      converged less its leftover noise (noise x samples_ratio, the run's samples per
+//              pixel over the converged render's) and less the reference's noise: the error the
+//              store itself makes, which no number of samples removes;
+//   total      the run's relMSE; total ~ store + noise + reference_noise.
+struct ErrorDecomposition {
+  double total = 0, noise = 0, converged = 0, store = 0, reference_noise = 0;
+};
+ErrorDecomposition decompose_error(const Image& run, const Image& other_seed, const Image& converged, double samples_ratio,
+                                   const Image& ref, double reference_noise, const std::vector<std::uint8_t>& mask = {});
+
 // Pixels that see an emitter's front side at their centre or any corner.
 template <Tracer T>
 std::vector<std::uint8_t> emitter_mask(const Scene& scene, const T& tracer, int width, int height) {

@@ -43,30 +43,11 @@ std::string reference_key(const Scene& scene, const ReferenceSpec& spec) {
 }
 
 double two_half_noise(const Image& a, int na, const Image& b, int nb, const std::vector<std::uint8_t>& mask) {
-  const double n = na + nb, weight = static_cast<double>(na) * nb / (n * n);
-  double mean = 0;
-  std::size_t count = 0;
-  std::vector<double> var, ref;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    if (!mask.empty() && mask[i]) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double x = a.pixels[i][c], y = b.pixels[i][c];
-      const double r = (x * na + y * nb) / n;
-      var.push_back((x - y) * (x - y) * weight);
-      ref.push_back(r);
-      mean += r;
-      ++count;
-    }
-  }
-  if (!count) return 0;
-  mean /= static_cast<double>(count);
-  const double eps = 1e-2 * mean * mean;
-  double sum = 0;
-  for (std::size_t i = 0; i < var.size(); ++i) {
-    const double d = ref[i] * ref[i] + eps;
-    if (d > 0) sum += var[i] / d;
-  }
-  return sum / static_cast<double>(count);
+  const double n = na + nb;
+  Image mean(a.width, a.height);
+  for (std::size_t i = 0; i < a.pixels.size(); ++i)
+    mean.pixels[i] = (a.pixels[i] * static_cast<float>(na) + b.pixels[i] * static_cast<float>(nb)) / static_cast<float>(n);
+  return difference_noise(a, b, mean, static_cast<double>(na) * nb / (n * n), mask);
 }
 
 std::string reference_path(const std::string& dir, const std::string& stem, const ReferenceSpec& spec, const std::string& key) {
