@@ -107,3 +107,5 @@ gtest_discover_tests(octgi_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # The include graph runs in data-flow order and no store object file sees Embree (DESIGN.md).
 add_test(NAME Layers.NoUpwardIncludeAndNoStoreObjectSeesEmbree
          COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/check_layers --build ${CMAKE_BINARY_DIR})
+# The result scripts' statistics (intervals, fronts, bootstrap, verdicts) on known data.
+add_test(NAME Scripts.ResultStatisticsOnKnownData COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/scripts_results_test.py)

@@ -100,6 +100,7 @@ struct Session {
   std::vector<ReferencePoint> ref_points;
   // Photon lists are traced once per emitted count and reused by the next runs.
   std::size_t cached_emitted = 0;
+  std::uint64_t cached_seed = 0;
   PhotonList photons;
   PhotonStats photon_stats;
 };
@@ -144,7 +145,7 @@ void trace_and_build(Session& s, const ExpandedRun& run, const Tr& tracer, S& st
                      RunResult& r) {
   PhotonParams pp;
   pp.emitted = run.emitted;
-  pp.seed = s.cfg.seed;
+  pp.seed = run.seed;
   pp.threads = s.threads;
   const BuildContext ctx{s.threads};
   if constexpr (StreamingIrradianceStore<S>) {
@@ -158,9 +159,10 @@ void trace_and_build(Session& s, const ExpandedRun& run, const Tr& tracer, S& st
       return;
     }
   }
-  if (s.cached_emitted != run.emitted) {
+  if (s.cached_emitted != run.emitted || s.cached_seed != run.seed) {
     s.photons = trace_photon_list(s.scene, tracer, pp, &s.photon_stats);
     s.cached_emitted = run.emitted;
+    s.cached_seed = run.seed;
   }
   r.trace_s = s.photon_stats.seconds;
   r.build = store.build(s.scene, s.photons, params, ctx);
@@ -183,15 +185,15 @@ RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTr
         gp.spp = cfg.spp;
         gp.gather_rays = cfg.gather_rays;
         gp.direct_samples = cfg.direct_samples;
-        gp.seed = cfg.seed;
+        gp.seed = run.seed;
         gp.threads = s.threads;
         r.image = render_gather(s.scene, tr, store, gp, &r.gather);
         if (cfg.decompose && s.reference) {
           GatherParams other = gp;
-          other.seed = cfg.seed ^ 0x2545f4914f6cdd1dull;  // the pixel seed only: photons and store unchanged
+          other.seed = run.seed ^ 0x2545f4914f6cdd1dull;  // the pixel seed only: photons and store unchanged
           r.other_seed = render_gather(s.scene, tr, store, other);
           GatherParams conv = gp;
-          conv.seed = cfg.seed ^ 0x7f4a7c159e3779b9ull;
+          conv.seed = run.seed ^ 0x7f4a7c159e3779b9ull;
           conv.spp = cfg.converged_spp;
           conv.gather_rays = cfg.converged_gather_rays;
           conv.direct_samples = std::max(1, cfg.direct_samples) * 4;
@@ -255,7 +257,7 @@ std::map<std::string, std::string> record(const Session& s, const ExpandedRun& r
   row["params"] = run.params_text;
   for (const auto& [name, value] : params_of(any)) row["param_" + name] = value;
   row["pipeline"] = run.pipeline;
-  row["seed"] = std::to_string(cfg.seed);
+  row["seed"] = std::to_string(run.seed);
   row["threads"] = std::to_string(s.threads);
   row["commit"] = s.commit;
   row["machine"] = s.machine;

@@ -36,3 +36,108 @@ def depth_sweep_points(data):
         old = best.get(depth)
         best[depth] = point if old is None else (max(old[0], point[0]), min(old[1], point[1]), min(old[2], point[2]))
     return [(d,) + best[d] for d in sorted(best)]
+
+
+# ---------------------------------------------------------------------------------------------
+# Intervals over seeds and equal-time Pareto fronts (issue 11): every comparison carries its
+# seed spread; one whose intervals overlap is "not resolved".
+
+# Two-sided 95% Student t quantiles by degrees of freedom (n - 1 seeds).
+T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
+       10: 2.228, 12: 2.179, 15: 2.131, 20: 2.086, 30: 2.042}
+
+
+def t95(dof):
+    """The 95% t quantile for dof degrees of freedom (the nearest tabulated below; 1.96 past 30)."""
+    if dof >= 30:
+        return 1.96 if dof > 30 else T95[30]
+    return T95[max(k for k in T95 if k <= dof)]
+
+
+def mean_ci(values):
+    """(mean, half-width of the 95% interval) of a list of per-seed values; inf width for one."""
+    n = len(values)
+    if n == 0:
+        return float("nan"), float("inf")
+    mean = sum(values) / n
+    if n == 1:
+        return mean, float("inf")
+    var = sum((v - mean) ** 2 for v in values) / (n - 1)
+    return mean, t95(n - 1) * (var / n) ** 0.5
+
+
+def run_time(row):
+    """A run's whole time: photon tracing, store build and rendering."""
+    return float(row["trace_s"]) + float(row["build_s"]) + float(row["render_s"])
+
+
+def configurations(rows, store):
+    """{configuration: [(time, relmse) per seed]} for one store's rows with an image error; a
+    configuration is everything but the seed (parameters, photons, image and gather settings)."""
+    out = {}
+    for r in rows:
+        if r["store"] != store or not r.get("relmse"):
+            continue
+        key = (r["params"], r["photons_emitted"], r["gather_rays"], r["spp"], r["width"], r["height"], r["pipeline"])
+        out.setdefault(key, []).append((run_time(r), float(r["relmse"])))
+    return out
+
+
+def pareto_front(points):
+    """The (time, error) points no other point beats in both, sorted by time."""
+    front = []
+    for t, e in sorted(points):
+        if not front or e < front[-1][1]:
+            front.append((t, e))
+    return front
+
+
+def time_to_error(front, target):
+    """Time at which a front first reaches error <= target, interpolated log-log between the
+    front's points; None when it never does."""
+    import math
+    for i, (t, e) in enumerate(front):
+        if e <= target:
+            if i == 0:
+                return t
+            t0, e0 = front[i - 1]
+            a = (math.log(e0) - math.log(target)) / (math.log(e0) - math.log(e))
+            return math.exp(math.log(t0) + a * (math.log(t) - math.log(t0)))
+    return None
+
+
+def front_of_means(configs):
+    return pareto_front([(sum(t for t, _ in v) / len(v), sum(e for _, e in v) / len(v)) for v in configs.values()])
+
+
+def bootstrap_time_to_error(configs, target, rounds=1000, seed=1):
+    """(estimate, low, high, reached) for a store's time to reach `target`: the estimate from the
+    front of per-configuration means; the 95% interval from resampling each configuration's seeds
+    with replacement (fixed seed: reproducible); `reached` the share of resamples that reach it
+    (the interval is None when fewer than 95% do)."""
+    import random
+    rng = random.Random(seed)
+    estimate = time_to_error(front_of_means(configs), target)
+    samples, reached = [], 0
+    for _ in range(rounds):
+        resampled = {k: [rng.choice(v) for _ in v] for k, v in configs.items()}
+        t = time_to_error(front_of_means(resampled), target)
+        if t is not None:
+            reached += 1
+            samples.append(t)
+    share = reached / rounds
+    if share < 0.95:
+        return estimate, None, None, share
+    samples.sort()
+    return estimate, samples[int(0.025 * len(samples))], samples[min(len(samples) - 1, int(0.975 * len(samples)))], share
+
+
+def compare_intervals(a, b):
+    """'a faster', 'b faster' or 'not resolved' for two (low, high) time intervals."""
+    if a[0] is None or b[0] is None:
+        return "not resolved"
+    if a[1] < b[0]:
+        return "a faster"
+    if b[1] < a[0]:
+        return "b faster"
+    return "not resolved"

@@ -6,7 +6,7 @@ import math
 import os
 import sys
 
-from octgi_results import depth_sweep_points, detail
+from octgi_results import bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, detail
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
@@ -135,18 +135,37 @@ def main():
 
     sve = rows("speed_vs_error/runs.csv")
     if sve:
-        best = {}
-        for r in sve:
-            if r["relmse"]:
-                best.setdefault(r["store"], []).append((float(r["trace_s"]) + float(r["build_s"]) + float(r["render_s"]), float(r["relmse"])))
-        target = max(min(e for _, e in v) for v in best.values())
-        need = {s: min((t for t, e in v if e <= target), default=None) for s, v in best.items()}
-        ours = ", ".join(f"{s} {f(t)} s" for s, t in sorted(need.items()))
-        ratio = "-"
-        if need.get("kd_precomputed") and need.get("octree_splat"):
-            ratio = f"{need['kd_precomputed'] / need['octree_splat']:.2f}x (kd_precomputed / octree_splat)"
-        add(f"Time to reach relMSE <= {target:.4f} (the worst store's best) in final gather", "kd-tree several times longer",
-            ours, ratio, "speed_vs_error/runs.csv")
+        # Equal-time Pareto fronts per store, time to two error levels (2x and 4x the reference's
+        # measured noise floor) interpolated on each front, with bootstrap intervals over seeds.
+        stores = sorted({r["store"] for r in sve if r.get("relmse")})
+        configs = {s: configurations(sve, s) for s in stores}
+        seeds = {len(v) for c in configs.values() for v in c.values()}
+        floors = [float(r["reference_noise"]) for r in sve if r.get("reference_noise")]
+        floor = sum(floors) / len(floors) if floors else None
+        if floor:
+            for level in (2, 4):
+                target = level * floor
+                res = {s: bootstrap_time_to_error(configs[s], target) for s in stores}
+
+                def show(s):
+                    est, lo, hi, share = res[s]
+                    if est is None:
+                        return f"{s} not reached"
+                    if lo is None:
+                        return f"{s} {f(est)} s (reached in {100 * share:.0f}% of resamples)"
+                    return f"{s} {f(est)} s [{f(lo)}, {f(hi)}]"
+                ratio = "-"
+                kd, oc = res.get("kd_precomputed"), res.get("octree_splat")
+                if kd and oc and kd[0] and oc[0]:
+                    verdict = compare_intervals(oc[1:3], kd[1:3])
+                    ratio = f"{kd[0] / oc[0]:.2f}x kd_precomputed / octree_splat: " + (
+                        "octree faster" if verdict == "a faster" else "kd faster" if verdict == "b faster" else "not resolved")
+                add(f"Time to relMSE <= {target:.4f} ({level}x the reference noise {floor:.4f}), final gather, "
+                    f"{min(seeds)}-{max(seeds)} seeds per point, 95% bootstrap intervals",
+                    "kd-tree several times longer", "; ".join(show(s) for s in stores), ratio, "speed_vs_error/runs.csv")
+        else:
+            missing("Time to comparable quality (needs reference_noise: re-run speed_vs_error)",
+                    "kd-tree several times longer", "speed_vs_error/runs.csv")
     else:
         missing("Time to comparable quality", "kd-tree several times longer", "speed_vs_error/runs.csv")
 

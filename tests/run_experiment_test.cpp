@@ -98,6 +98,35 @@ TEST(RunExperiment, DecomposedErrorAddsUpToTheRunsRelMse) {
   EXPECT_NEAR(store + noise + ref, total, 0.35 * total);
 }
 
+TEST(RunExperiment, EverySeedOfASeedListRunsEveryRunAgainstOneReference) {
+  std::string dir = test::temp_dir();
+  std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n[[run]]\nstore = \"octree_splat\"\nparams = { depth = 5 }\n");
+  text.replace(text.find("seed = 3"), 8, "seed = [3, 4]");
+  const std::string cfg = test::write_file(dir, "c.toml", text);
+  ASSERT_EQ(run_tool(cfg + " --out " + dir + "/out", dir).code, 0);
+  const auto rows = test::read_csv(dir + "/out/runs.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  const int seed = test::column(rows[0], "seed"), store = test::column(rows[0], "store"),
+            relmse = test::column(rows[0], "relmse"), key = test::column(rows[0], "reference_key");
+  EXPECT_EQ(rows[1][seed], "3");
+  EXPECT_EQ(rows[2][seed], "3");
+  EXPECT_EQ(rows[3][seed], "4");
+  EXPECT_EQ(rows[4][seed], "4");
+  EXPECT_EQ(rows[1][store], rows[3][store]);
+  EXPECT_NE(rows[1][relmse], rows[3][relmse]);  // other photons, other pixels
+  EXPECT_EQ(rows[1][key], rows[4][key]);        // one reference for every seed
+}
+
+TEST(RunExperiment, RepeatedSeedIsRefused) {
+  std::string dir = test::temp_dir();
+  std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n");
+  text.replace(text.find("seed = 3"), 8, "seed = [3, 3]");
+  const std::string cfg = test::write_file(dir, "c.toml", text);
+  Result r = run_tool(cfg + " --out " + dir + "/out", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("c.toml:3: seed: seed 3 appears twice"), std::string::npos) << r.err;
+}
+
 TEST(RunExperiment, MissingSceneNamesFileLineAndKey) {
   expect_config_error("[[run]]\nstore = \"kd_knn\"\n", "c.toml:2: scene: scene file '/no/such/scene.toml' not found",
                       "/no/such/scene.toml");

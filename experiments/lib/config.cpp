@@ -63,7 +63,18 @@ void read_top(const TomlInput& in, const toml::table& root, ExperimentConfig& c)
   const std::string scene = in.string(in.need(root, "scene", ""), "scene");
   c.scene_path = (!scene.empty() && scene[0] == '/') ? scene : (dir.empty() ? scene : dir + "/" + scene);
   if (!std::filesystem::exists(c.scene_path)) in.fail(*root.get("scene"), "scene", "scene file '" + c.scene_path + "' not found");
-  c.seed = static_cast<std::uint64_t>(in.integer(in.need(root, "seed", ""), "seed", 0, (1ll << 62)));
+  const toml::node& seed = in.need(root, "seed", "");
+  c.seeds.clear();
+  if (const toml::array* a = seed.as_array()) {
+    for (const toml::node& x : *a) c.seeds.push_back(static_cast<std::uint64_t>(in.integer(x, "seed", 0, (1ll << 62))));
+    if (c.seeds.empty()) in.fail(seed, "seed", "empty list");
+    for (std::size_t i = 0; i < c.seeds.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (c.seeds[i] == c.seeds[j]) in.fail(seed, "seed", "seed " + std::to_string(c.seeds[i]) + " appears twice");
+  } else {
+    c.seeds.push_back(static_cast<std::uint64_t>(in.integer(seed, "seed", 0, (1ll << 62))));
+  }
+  c.seed = c.seeds.front();
   if (const toml::node* n = root.get("threads")) c.threads = static_cast<int>(in.integer(*n, "threads", 0, 1024));
   if (const toml::node* n = root.get("tracer")) {
     c.tracer = in.string(*n, "tracer");
@@ -135,9 +146,9 @@ void check_params(const TomlInput& in, const std::string& store, const ParamMap&
   }
 }
 
-// One [[run]]: its parameter lists expand into their cartesian product, for each emitted
-// count, each combination `repeats` times; every combination is validated here, at load.
-void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std::size_t>& emitted,
+// One [[run]] for one seed: its parameter lists expand into their cartesian product, for each
+// emitted count, each combination `repeats` times; every combination is validated here, at load.
+void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std::size_t>& emitted, std::uint64_t seed,
                 ExperimentConfig& c) {
   const toml::table* r = rn.as_table();
   if (!r) in.fail(rn, "run", "expected a table");
@@ -179,6 +190,7 @@ void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std
       x.store = store;
       x.pipeline = pipeline;
       x.emitted = e;
+      x.seed = seed;
       x.line = in.line(rn);
       for (std::size_t a = 0; a < axes.size(); ++a) {
         x.params[axes[a].first] = axes[a].second[pos[a]];
@@ -212,7 +224,9 @@ ExperimentConfig load_config(const std::string& path, const std::vector<std::str
   read_render(in, root, c);
   const toml::array* runs = root["run"].as_array();
   if (!runs || runs->empty()) throw InputError(path, 0, "run", "no [[run]] entries");
-  for (const toml::node& rn : *runs) expand_run(in, rn, emitted, c);
+  // Seeds outermost: every run of one seed, then the next (photon lists are reused within one).
+  for (std::uint64_t seed : c.seeds)
+    for (const toml::node& rn : *runs) expand_run(in, rn, emitted, seed, c);
   // The copy kept beside the results: overrides applied, the scene as an absolute path (the copy
   // lives elsewhere than the config it came from).
   root.insert_or_assign("scene", std::filesystem::absolute(c.scene_path).lexically_normal().string());

@@ -19,13 +19,15 @@ struct ExpandedRun {
   ParamMap params;
   std::string params_text;      // "k=50;fraction=0.25", for the CSV
   std::size_t emitted = 0;
+  std::uint64_t seed = 1;       // photon and pixel seed of this run (one of the config's seeds)
   int repeat = 0;
   long line = 0;                // [[run]] line in the config
 };
 
 struct ExperimentConfig {
   std::string path, name, scene_path, tracer = "kd_wald";
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;              // the first seed: the reference's and the store-error points'
+  std::vector<std::uint64_t> seeds{1};  // `seed = [1, 2, 3, 4]`: every run once per seed (intervals)
   int threads = 0;
   RenderKind render = RenderKind::direct_visualization;
   int width = 0, height = 0, spp = 1, gather_rays = 64, direct_samples = 1;

@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Tests of scripts/octgi_results.py: intervals, Pareto fronts, time to error, bootstrap and the
+'not resolved' verdict, on data with known answers. Run by CTest."""
+import math
+import os
+import sys
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+import octgi_results as R  # noqa: E402
+
+
+class Intervals(unittest.TestCase):
+    def test_mean_ci_matches_the_t_interval(self):
+        mean, half = R.mean_ci([1.0, 2.0, 3.0, 4.0])
+        self.assertAlmostEqual(mean, 2.5)
+        self.assertAlmostEqual(half, 3.182 * math.sqrt((2.25 + 0.25 + 0.25 + 2.25) / 3 / 4), places=6)
+
+    def test_one_seed_has_no_finite_interval(self):
+        self.assertEqual(R.mean_ci([0.3])[1], float("inf"))
+
+
+class Fronts(unittest.TestCase):
+    def test_pareto_front_drops_dominated_points(self):
+        pts = [(1, 0.5), (2, 0.6), (3, 0.2), (4, 0.3), (5, 0.1)]
+        self.assertEqual(R.pareto_front(pts), [(1, 0.5), (3, 0.2), (5, 0.1)])
+
+    def test_time_to_error_interpolates_log_log(self):
+        front = [(1.0, 0.4), (4.0, 0.1)]
+        # log-linear between (1, 0.4) and (4, 0.1): error 0.2 is halfway in log error -> t = 2.
+        self.assertAlmostEqual(R.time_to_error(front, 0.2), 2.0)
+        self.assertEqual(R.time_to_error(front, 0.5), 1.0)
+        self.assertIsNone(R.time_to_error(front, 0.05))
+
+    def test_threshold_is_not_decided_by_the_worst_stores_best(self):
+        # A store whose best point misses the target by 0.2% does not reach it: None, not a time.
+        self.assertIsNone(R.time_to_error([(1.0, 0.0166), (2.0, 0.016576)], 0.0165506))
+
+
+class Bootstrap(unittest.TestCase):
+    def configs(self, scale, spread):
+        # error = 1 / time, two configurations, four seeds each with a known spread in time
+        return {("a",): [(1.0 * scale + d, 1.0) for d in spread], ("b",): [(4.0 * scale + d, 0.25) for d in spread]}
+
+    def test_interval_contains_the_estimate_and_is_reproducible(self):
+        c = self.configs(1.0, [-0.1, 0.0, 0.05, 0.1])
+        est, lo, hi, share = R.bootstrap_time_to_error(c, 0.5)
+        self.assertEqual(share, 1.0)
+        self.assertLessEqual(lo, est)
+        self.assertLessEqual(est, hi)
+        self.assertEqual((est, lo, hi), R.bootstrap_time_to_error(c, 0.5)[:3])
+
+    def test_verdicts(self):
+        fast = R.bootstrap_time_to_error(self.configs(1.0, [-0.1, 0.0, 0.05, 0.1]), 0.5)
+        slow = R.bootstrap_time_to_error(self.configs(3.0, [-0.1, 0.0, 0.05, 0.1]), 0.5)
+        near = R.bootstrap_time_to_error(self.configs(1.02, [-0.1, 0.0, 0.05, 0.1]), 0.5)
+        self.assertEqual(R.compare_intervals(fast[1:3], slow[1:3]), "a faster")
+        self.assertEqual(R.compare_intervals(slow[1:3], fast[1:3]), "b faster")
+        self.assertEqual(R.compare_intervals(fast[1:3], near[1:3]), "not resolved")
+
+    def test_target_reached_by_too_few_resamples_has_no_interval(self):
+        c = {("a",): [(1.0, 0.09), (1.0, 0.2), (1.0, 0.2), (1.0, 0.2)]}
+        est, lo, hi, share = R.bootstrap_time_to_error(c, 0.1)
+        self.assertIsNone(lo)
+        self.assertLess(share, 0.95)
+
+
+if __name__ == "__main__":
+    unittest.main()
