@@ -151,3 +151,40 @@ TEST(ErrorDecomposition, SyntheticStoreOfKnownBiasAndNoiseIsRecovered) {
 
 }  // namespace
 }  // namespace octgi
+
+#include "tests/analytic_scenes.h"
+
+namespace octgi {
+namespace {
+
+// reference_points on the furnace, whose irradiance is pi Le / (1 - rho) everywhere: every
+// point's MIS estimate is near it, and the edge probe flags exactly the points near an edge.
+TEST(StoreErrorMetric, ReferencePointsMatchTheFurnaceAndFlagEdges) {
+  const test::Furnace f = test::furnace();
+  const KdWaldTracer tracer(f.scene);
+  const auto pts = reference_points(f.scene, tracer, 200, 256, 7, 2);
+  ASSERT_EQ(pts.size(), 200u);
+  double mean = 0;
+  std::size_t near = 0, far = 0;
+  for (const ReferencePoint& p : pts) {
+    const double rel = luminance(p.irradiance) / f.exact() - 1.0;
+    mean += rel;
+    EXPECT_LT(std::abs(rel), 0.15) << "point " << p.position.x << " " << p.position.y << " " << p.position.z;
+    const float d = test::Furnace::edge_distance(p.position);
+    // The probe reaches 2% of the diagonal (0.035) along 8 tangent directions.
+    if (d < 0.02f) {
+      EXPECT_TRUE(p.near_edge) << d;
+      ++near;
+    }
+    if (d > 0.05f) {
+      EXPECT_FALSE(p.near_edge) << d;
+      ++far;
+    }
+  }
+  EXPECT_LT(std::abs(mean / pts.size()), 0.01);
+  EXPECT_GT(near, 5u);
+  EXPECT_GT(far, 100u);
+}
+
+}  // namespace
+}  // namespace octgi
