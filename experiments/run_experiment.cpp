@@ -46,7 +46,9 @@ const std::vector<std::string> kColumns = {
     "run_index", "repeat", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
     "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes", "rss_peak_bytes", "rmse", "relmse",
     "relmse_trimmed", "bias", "smape", "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior",
-    "store_bias_edges", "store_points", "store_unreachable", "store_leak", "noise_relmse", "converged_relmse", "store_image_relmse", "reference", "reference_key", "reference_noise",
+    "store_bias_edges", "store_points", "store_unreachable", "store_leak", "store_relmse_r0_1", "store_relmse_r1_3",
+    "store_relmse_r3_", "store_bias_r0_1", "store_bias_r1_3", "store_bias_r3_", "store_points_r0_1", "store_points_r1_3",
+    "store_points_r3_", "noise_relmse", "converged_relmse", "store_image_relmse", "reference", "reference_key", "reference_noise",
     "quick", "image", "detail"};
 
 std::string machine_name() {
@@ -101,6 +103,12 @@ struct Session {
   // Photon lists are traced once per emitted count and reused by the next runs.
   std::size_t cached_emitted = 0;
   std::uint64_t cached_seed = 0;
+  // For store error bins of stores without their own kernel radius: a k-NN map of the same
+  // photons (k: the store's own k, else 50), rebuilt when the photons or k change.
+  std::unique_ptr<KdKnnStore> radius_map;
+  std::size_t radius_emitted = 0;
+  std::uint64_t radius_seed = 0;
+  int radius_k = 0;
   PhotonList photons;
   PhotonStats photon_stats;
 };
@@ -210,7 +218,7 @@ RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTr
 }
 
 // The run's CSV row: images written, errors measured, every column filled.
-std::map<std::string, std::string> record(const Session& s, const ExpandedRun& run, const AnyStore& any, const RunResult& r) {
+std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, const AnyStore& any, const RunResult& r) {
   const ExperimentConfig& cfg = s.cfg;
   std::map<std::string, std::string> row;
   if (r.image.width > 0) {
@@ -238,8 +246,27 @@ std::map<std::string, std::string> record(const Session& s, const ExpandedRun& r
     }
   }
   if (!s.ref_points.empty()) {
+    int k = KdKnnParams{}.k;
+    for (const auto& [name, value] : params_of(any))
+      if (name == "k") k = std::stoi(value);
+    const bool have_photons = !s.photons.empty() && run.pipeline == "list";
+    if (have_photons && (!s.radius_map || s.radius_emitted != run.emitted || s.radius_seed != run.seed || s.radius_k != k)) {
+      KdKnnParams kp;
+      kp.k = k;
+      s.radius_map = std::make_unique<KdKnnStore>();
+      s.radius_map->build(s.scene, s.photons, kp, BuildContext{s.threads});
+      s.radius_emitted = run.emitted, s.radius_seed = run.seed, s.radius_k = k;
+    }
+    auto fallback = [&](const vec3& x) { return have_photons ? s.radius_map->kernel_radius_at(x) : 0.0f; };
+    const float reach = kEdgeProbeReach * glm::length(s.scene.bounds.extent());
     with_store(any, [&](const auto& store, const auto&) {
-      const StoreError se = store_error(store, s.ref_points);
+      const StoreError se = store_error(store, s.ref_points, [&](const vec3& x) { return kernel_radius_at(store, x, fallback); }, reach);
+      for (int b = 0; b < kDistanceBins; ++b) {
+        const std::string bin = kDistanceBinNames[b];
+        row["store_relmse_" + bin] = se.bins[b].samples ? fmt(se.bins[b].relmse) : "";
+        row["store_bias_" + bin] = se.bins[b].samples ? fmt(se.bins[b].bias) : "";
+        row["store_points_" + bin] = std::to_string(se.bins[b].samples);
+      }
       row["store_relmse"] = fmt(se.reachable.relmse);
       row["store_relmse_trimmed"] = fmt(se.reachable.relmse_trimmed);
       row["store_bias"] = fmt(se.reachable.bias);

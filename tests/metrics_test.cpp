@@ -188,3 +188,46 @@ TEST(StoreErrorMetric, ReferencePointsMatchTheFurnaceAndFlagEdges) {
 
 }  // namespace
 }  // namespace octgi
+
+namespace octgi {
+namespace {
+
+// Store error binned by the distance to other geometry in units of the store's kernel radius:
+// a store that reads 50% high within one radius of an edge, 10% high within three, exact
+// beyond, gives those biases per bin; a point the probes could not place is left out.
+struct EdgeBiasedStore {
+  struct Params {
+    template <class V>
+    void visit(V&) {}
+  };
+  static constexpr std::string_view name = "edge_biased";
+  BuildStats build(const Scene&, const PhotonList&, const Params&, const BuildContext& = {}) { return {}; }
+  Rgb irradiance(const vec3& x, const vec3&) const { return Rgb(x.x < 1 ? 1.5f : x.x < 3 ? 1.1f : 1.0f); }
+  float kernel_radius_at(const vec3&) const { return 2.0f; }
+  std::size_t memory_bytes() const { return 0; }
+};
+static_assert(IrradianceStore<EdgeBiasedStore>);
+
+TEST(StoreErrorMetric, BinsByEdgeDistanceInKernelRadiiSeparateBoundaryBias) {
+  std::vector<ReferencePoint> pts;
+  // x carries the distance in radii (the store reads it back); edge_distance = x * radius.
+  for (float units : {0.5f, 0.9f, 1.5f, 2.5f, 4.0f, 8.0f})
+    pts.push_back(ReferencePoint{vec3(units, 0, 0), vec3(0, 1, 0), Rgb(1.0f), false, 2.0f * units});
+  pts.push_back(ReferencePoint{vec3(9, 0, 0), vec3(0, 1, 0), Rgb(1.0f), false, kInf});  // nothing within reach
+  const EdgeBiasedStore store;
+  auto radius = [&](const vec3& x) { return kernel_radius_at(store, x, [](const vec3&) { return -1.0f; }); };
+  const StoreError far_reach = store_error(store, pts, radius, 100.0f);
+  EXPECT_EQ(far_reach.bins[0].samples, 2u);
+  EXPECT_EQ(far_reach.bins[1].samples, 2u);
+  EXPECT_EQ(far_reach.bins[2].samples, 3u);
+  EXPECT_NEAR(far_reach.bins[0].bias, 0.5, 1e-6);
+  EXPECT_NEAR(far_reach.bins[1].bias, 0.1, 1e-6);
+  EXPECT_NEAR(far_reach.bins[2].bias, 0.0, 1e-6);
+  // Probes that reach less than 3 radii cannot call "nothing found" far: that point is left out.
+  const StoreError short_reach = store_error(store, pts, radius, 5.0f);
+  EXPECT_EQ(short_reach.bins[2].samples, 2u);
+  EXPECT_EQ(short_reach.reachable.samples, 7u);
+}
+
+}  // namespace
+}  // namespace octgi

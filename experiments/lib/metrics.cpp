@@ -7,14 +7,15 @@
 
 namespace octgi {
 
-RelativeError relative_error(const double* x, const double* r, std::size_t n) {
+RelativeError relative_error(const double* x, const double* r, std::size_t n, double fixed_mean_ref) {
   RelativeError e;
   e.samples = n;
   if (n == 0) return e;
   double mean_r = 0, mean_diff = 0, se = 0, sm = 0;
   for (std::size_t i = 0; i < n; ++i) mean_r += r[i];
   mean_r /= static_cast<double>(n);
-  const double eps = 1e-2 * mean_r * mean_r;
+  const double eps_mean = fixed_mean_ref >= 0 ? fixed_mean_ref : mean_r;
+  const double eps = 1e-2 * eps_mean * eps_mean;
   std::vector<double> terms(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double d = x[i] - r[i];

@@ -25,8 +25,9 @@ struct RelativeError {
   std::size_t samples = 0;
 };
 
-// x[i] against r[i] for i < n (every sample compared).
-RelativeError relative_error(const double* x, const double* r, std::size_t n);
+// x[i] against r[i] for i < n (every sample compared). mean_ref >= 0 fixes the mean(r) of eps
+// (subsets of one comparison, such as distance bins, then share one eps); < 0: their own mean.
+RelativeError relative_error(const double* x, const double* r, std::size_t n, double mean_ref = -1);
 
 struct ImageError : RelativeError {
   std::size_t pixels = 0;  // unmasked pixels compared

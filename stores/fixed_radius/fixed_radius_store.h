@@ -38,6 +38,7 @@ class FixedRadiusStore {
            cell_start_.size() * sizeof(std::uint32_t);
   }
   float radius() const { return radius_; }
+  float kernel_radius_at(const vec3&) const { return radius_; }
 
  private:
   struct StoredPhoton {

@@ -154,6 +154,15 @@ Rgb KdKnnStore::irradiance(const vec3& x, const vec3& n) const {
                       [&](std::uint32_t j) { return powers_[j]; });
 }
 
+float KdKnnStore::kernel_radius_at(const vec3& x) const {
+  auto& buf = tls_neighbours;
+  if (buf.size() < static_cast<std::size_t>(params_.k)) buf.resize(params_.k);
+  const int count = gather(x, params_.k, buf.data());
+  float r2 = 0;
+  for (int i = 0; i < count; ++i) r2 = std::max(r2, buf[i].d2);
+  return std::sqrt(count < params_.k ? max_d2_ : r2);
+}
+
 std::vector<std::uint32_t> KdKnnStore::neighbours(const vec3& x, int k) const {
   std::vector<Neighbour> buf(k);
   int count = gather(x, k, buf.data());

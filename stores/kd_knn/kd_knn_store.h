@@ -60,6 +60,8 @@ class KdKnnStore {
   std::size_t size() const { return normals_.size(); }
   const Params& params() const { return params_; }
   float max_radius() const { return std::sqrt(max_d2_); }
+  // The estimate's radius at x: the k-th neighbour's distance, or the cap when fewer lie within.
+  float kernel_radius_at(const vec3& x) const;
 
   // The k nearest photons (indices into the photon list given to build), nearest first; for
   // engine-agreement tests. Does not apply the normal test.

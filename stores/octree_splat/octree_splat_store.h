@@ -75,6 +75,7 @@ class OctreeSplatStore {
   }
   const VoxelOctree& octree() const { return octree_; }
   float filter_radius() const { return h_; }
+  float kernel_radius_at(const vec3&) const { return h_; }  // the splat kernel's h, everywhere
   // Irradiance of voxel i (leaf order), its normal and its surface point; for tests.
   Rgb voxel_irradiance(std::size_t i) const { return cells_[i].voxel.irradiance; }
   std::size_t voxel_count() const { return finished_ ? cells_.size() : 0; }
