@@ -6,7 +6,7 @@ import math
 import os
 import sys
 
-from octgi_results import bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, detail
+from octgi_results import bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, mean_ci, detail
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
@@ -168,6 +168,33 @@ def main():
                     "kd-tree several times longer", "speed_vs_error/runs.csv")
     else:
         missing("Time to comparable quality", "kd-tree several times longer", "speed_vs_error/runs.csv")
+
+    hc = rows("hard_cases/runs.csv")
+    if hc and any(r.get("store_relmse_r0_1") for r in hc):
+        # Store error at the same fixed points over several photon seeds, by distance to other
+        # geometry in kernel radii: the paper's "boundary bias is harder to fight" as measured.
+        def cell(vals):
+            if not vals:
+                return "-"
+            m, h = mean_ci(vals)
+            return f"{m:+.3f} +- {h:.3f}" if h != float("inf") else f"{m:+.3f}"
+        groups = {}
+        for r in hc:
+            groups.setdefault((r["store"], r["engine"]), []).append(r)
+        for (store, engine), rs in sorted(groups.items()):
+            parts = []
+            for b, label in (("r0_1", "< 1 radius"), ("r1_3", "1-3 radii"), ("r3_", "> 3 radii")):
+                bias = [float(r["store_bias_" + b]) for r in rs if r.get("store_bias_" + b)]
+                rel = [float(r["store_relmse_" + b]) for r in rs if r.get("store_relmse_" + b)]
+                pts = rs[0].get("store_points_" + b, "0")
+                m, h = mean_ci(rel) if rel else (float("nan"), float("inf"))
+                parts.append(f"{label} ({pts} pts): bias {cell(bias)}, relMSE {f(m)}" + (f" +- {f(h)}" if h != float("inf") else ""))
+            add(f"Store error at {rs[0]['store_points']} fixed points by distance to edges/contacts, {store} {engine}, "
+                f"{len(rs)} photon seeds (mean +- 95% interval)", "boundary bias harder to fight for the octree",
+                "; ".join(parts), "-", "hard_cases/runs.csv")
+    else:
+        missing("Store error by distance to edges, over photon seeds", "boundary bias harder to fight for the octree",
+                "hard_cases/runs.csv")
 
     mem = rows("memory_scaling/runs.csv")
     if mem:
