@@ -6,7 +6,8 @@ import math
 import os
 import sys
 
-from octgi_results import bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, mean_ci, detail
+from octgi_results import (bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, detail,
+                           front_of_means, mean_ci)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
@@ -142,9 +143,14 @@ def main():
         seeds = {len(v) for c in configs.values() for v in c.values()}
         floors = [float(r["reference_noise"]) for r in sve if r.get("reference_noise")]
         floor = sum(floors) / len(floors) if floors else None
-        if floor:
-            for level in (2, 4):
-                target = level * floor
+        # The levels: 2x and 4x the reference noise floor (what the issue asks; out of reach of a
+        # sweep at fixed gather rays and spp), and 1.05x / 1.2x the worst store's best mean
+        # error, the quality every store reaches in this sweep.
+        worst_best = max(min(e for _, e in front_of_means(configs[s])) for s in stores) if stores else None
+        levels = ([(level * floor, f"{level}x the reference noise {floor:.4f}") for level in (2, 4)] if floor else []) + \
+                 ([(m * worst_best, f"{m}x the worst store's best mean") for m in (1.05, 1.2)] if worst_best else [])
+        if levels:
+            for target, label in levels:
                 res = {s: bootstrap_time_to_error(configs[s], target) for s in stores}
 
                 def show(s):
@@ -160,8 +166,9 @@ def main():
                     verdict = compare_intervals(oc[1:3], kd[1:3])
                     ratio = f"{kd[0] / oc[0]:.2f}x kd_precomputed / octree_splat: " + (
                         "octree faster" if verdict == "a faster" else "kd faster" if verdict == "b faster" else "not resolved")
-                add(f"Time to relMSE <= {target:.4f} ({level}x the reference noise {floor:.4f}), final gather, "
-                    f"{min(seeds)}-{max(seeds)} seeds per point, 95% bootstrap intervals",
+                add(f"Time to relMSE <= {target:.4f} ({label}), final gather, " +
+                    (f"{min(seeds)}" if min(seeds) == max(seeds) else f"{min(seeds)}-{max(seeds)}") +
+                    " seeds per point, 95% bootstrap intervals",
                     "kd-tree several times longer", "; ".join(show(s) for s in stores), ratio, "speed_vs_error/runs.csv")
         else:
             missing("Time to comparable quality (needs reference_noise: re-run speed_vs_error)",
