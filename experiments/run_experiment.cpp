@@ -190,8 +190,8 @@ RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTr
         gp.mode = cfg.render == RenderKind::final_gather ? RenderMode::final_gather : RenderMode::direct_visualization;
         gp.width = s.width;
         gp.height = s.height;
-        gp.spp = cfg.spp;
-        gp.gather_rays = cfg.gather_rays;
+        gp.spp = run.spp;
+        gp.gather_rays = run.gather_rays;
         gp.direct_samples = cfg.direct_samples;
         gp.seed = run.seed;
         gp.threads = s.threads;
@@ -295,8 +295,8 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   row["render_mode"] = render_mode_name(cfg.render);
   row["width"] = std::to_string(s.width);
   row["height"] = std::to_string(s.height);
-  row["spp"] = std::to_string(cfg.spp);
-  row["gather_rays"] = std::to_string(cfg.render == RenderKind::final_gather ? cfg.gather_rays : 0);
+  row["spp"] = std::to_string(run.spp);
+  row["gather_rays"] = std::to_string(cfg.render == RenderKind::final_gather ? run.gather_rays : 0);
   row["photons_emitted"] = std::to_string(run.emitted);
   row["photons_stored"] = std::to_string(r.build.photons_stored);
   row["trace_s"] = fmt(r.trace_s);

@@ -117,6 +117,25 @@ TEST(RunExperiment, EverySeedOfASeedListRunsEveryRunAgainstOneReference) {
   EXPECT_EQ(rows[1][key], rows[4][key]);        // one reference for every seed
 }
 
+TEST(RunExperiment, PixelSampleAndGatherRayListsAreSwept) {
+  std::string dir = test::temp_dir();
+  std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n");
+  text.replace(text.find("mode = \"direct_visualization\""), 29, "mode = \"final_gather\"\nspp = [1, 4]\ngather_rays = [4, 32]");
+  const std::string cfg = test::write_file(dir, "c.toml", text);
+  Result r = run_tool(cfg + " --out " + dir + "/out", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = test::read_csv(dir + "/out/runs.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  const int spp = test::column(rows[0], "spp"), rays = test::column(rows[0], "gather_rays"),
+            relmse = test::column(rows[0], "relmse");
+  const std::vector<std::pair<std::string, std::string>> want = {{"1", "4"}, {"1", "32"}, {"4", "4"}, {"4", "32"}};
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(rows[i + 1][spp], want[i].first);
+    EXPECT_EQ(rows[i + 1][rays], want[i].second);
+  }
+  EXPECT_LT(std::stod(rows[4][relmse]), std::stod(rows[1][relmse]));  // 32x the samples: less noise
+}
+
 TEST(RunExperiment, RepeatedSeedIsRefused) {
   std::string dir = test::temp_dir();
   std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n");

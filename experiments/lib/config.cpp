@@ -100,6 +100,18 @@ std::vector<std::size_t> read_emitted(const TomlInput& in, const toml::table& ro
   return emitted;
 }
 
+// An integer or a non-empty list of them, each in [lo, hi].
+std::vector<int> integers(const TomlInput& in, const toml::node& n, const std::string& key, long long lo, long long hi) {
+  std::vector<int> out;
+  if (const toml::array* a = n.as_array()) {
+    for (const toml::node& x : *a) out.push_back(static_cast<int>(in.integer(x, key, lo, hi)));
+    if (out.empty()) in.fail(n, key, "empty list");
+  } else {
+    out.push_back(static_cast<int>(in.integer(n, key, lo, hi)));
+  }
+  return out;
+}
+
 void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig& c) {
   if (const toml::table* r = root["render"].as_table()) {
     in.only(*r, {"mode", "width", "height", "spp", "gather_rays", "direct_samples"}, "render");
@@ -113,8 +125,10 @@ void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig&
     }
     if (const toml::node* n = r->get("width")) c.width = static_cast<int>(in.integer(*n, "render.width", 1, 16384));
     if (const toml::node* n = r->get("height")) c.height = static_cast<int>(in.integer(*n, "render.height", 1, 16384));
-    if (const toml::node* n = r->get("spp")) c.spp = static_cast<int>(in.integer(*n, "render.spp", 1, 1 << 20));
-    if (const toml::node* n = r->get("gather_rays")) c.gather_rays = static_cast<int>(in.integer(*n, "render.gather_rays", 0, 1 << 16));
+    if (const toml::node* n = r->get("spp")) c.spp_list = integers(in, *n, "render.spp", 1, 1 << 20);
+    if (const toml::node* n = r->get("gather_rays")) c.gather_rays_list = integers(in, *n, "render.gather_rays", 0, 1 << 16);
+    c.spp = c.spp_list.front();
+    c.gather_rays = c.gather_rays_list.front();
     if (const toml::node* n = r->get("direct_samples")) c.direct_samples = static_cast<int>(in.integer(*n, "render.direct_samples", 0, 1 << 16));
   }
   if (const toml::table* r = root["reference"].as_table()) {
@@ -147,7 +161,8 @@ void check_params(const TomlInput& in, const std::string& store, const ParamMap&
 }
 
 // One [[run]] for one seed: its parameter lists expand into their cartesian product, for each
-// emitted count, each combination `repeats` times; every combination is validated here, at load.
+// emitted count, pixel sample count and gather ray count, each combination `repeats` times;
+// every combination is validated here, at load.
 void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std::size_t>& emitted, std::uint64_t seed,
                 ExperimentConfig& c) {
   const toml::table* r = rn.as_table();
@@ -184,29 +199,33 @@ void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std
     }
   }
   std::vector<std::size_t> pos(axes.size(), 0);
-  for (std::size_t e : emitted) {
-    for (;;) {
-      ExpandedRun x;
-      x.store = store;
-      x.pipeline = pipeline;
-      x.emitted = e;
-      x.seed = seed;
-      x.line = in.line(rn);
-      for (std::size_t a = 0; a < axes.size(); ++a) {
-        x.params[axes[a].first] = axes[a].second[pos[a]];
-        x.params_text += (x.params_text.empty() ? "" : ";") + axes[a].first + "=" + axes[a].second[pos[a]].text();
+  for (std::size_t e : emitted)
+    for (int spp : c.spp_list)
+      for (int rays : c.gather_rays_list) {
+        for (;;) {
+          ExpandedRun x;
+          x.store = store;
+          x.pipeline = pipeline;
+          x.emitted = e;
+          x.seed = seed;
+          x.spp = spp;
+          x.gather_rays = rays;
+          x.line = in.line(rn);
+          for (std::size_t a = 0; a < axes.size(); ++a) {
+            x.params[axes[a].first] = axes[a].second[pos[a]];
+            x.params_text += (x.params_text.empty() ? "" : ";") + axes[a].first + "=" + axes[a].second[pos[a]].text();
+          }
+          check_params(in, store, x.params, x.line);
+          for (int rep = 0; rep < repeats; ++rep) {
+            x.repeat = rep;
+            x.index = c.runs.size();
+            c.runs.push_back(x);
+          }
+          std::size_t a = 0;
+          while (a < axes.size() && ++pos[a] == axes[a].second.size()) pos[a++] = 0;
+          if (a == axes.size()) break;
+        }
       }
-      check_params(in, store, x.params, x.line);
-      for (int rep = 0; rep < repeats; ++rep) {
-        x.repeat = rep;
-        x.index = c.runs.size();
-        c.runs.push_back(x);
-      }
-      std::size_t a = 0;
-      while (a < axes.size() && ++pos[a] == axes[a].second.size()) pos[a++] = 0;
-      if (a == axes.size()) break;
-    }
-  }
 }
 
 }  // namespace
@@ -243,6 +262,7 @@ void make_quick(ExperimentConfig& c) {
   c.width = std::max(16, (c.width ? c.width : 512) / 8);
   c.height = std::max(16, (c.height ? c.height : 512) / 8);
   c.gather_rays = std::max(4, c.gather_rays / 4);
+  for (auto& r : c.runs) r.gather_rays = std::max(4, r.gather_rays / 4);
   c.reference_spp = std::max(16, c.reference_spp / 8);
   c.store_error_points = std::min(c.store_error_points, 64);
   c.store_error_samples = std::max(16, c.store_error_samples / 8);

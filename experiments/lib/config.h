@@ -20,6 +20,7 @@ struct ExpandedRun {
   std::string params_text;      // "k=50;fraction=0.25", for the CSV
   std::size_t emitted = 0;
   std::uint64_t seed = 1;       // photon and pixel seed of this run (one of the config's seeds)
+  int spp = 1, gather_rays = 64;  // this run's pixel samples and gather rays (lists in [render] sweep)
   int repeat = 0;
   long line = 0;                // [[run]] line in the config
 };
@@ -30,7 +31,8 @@ struct ExperimentConfig {
   std::vector<std::uint64_t> seeds{1};  // `seed = [1, 2, 3, 4]`: every run once per seed (intervals)
   int threads = 0;
   RenderKind render = RenderKind::direct_visualization;
-  int width = 0, height = 0, spp = 1, gather_rays = 64, direct_samples = 1;
+  int width = 0, height = 0, spp = 1, gather_rays = 64, direct_samples = 1;  // spp, gather_rays: the first
+  std::vector<int> spp_list{1}, gather_rays_list{64};  // [render] spp / gather_rays may be lists: swept
   bool reference_enabled = true;
   int reference_spp = 256, reference_downscale = 1;
   int store_error_points = 0, store_error_samples = 256;  // [store_error]: 0 points = off
