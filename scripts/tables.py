@@ -25,6 +25,52 @@ def f(x, digits=3):
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
 
 
+def speed_vs_error_rows(experiment, add, missing):
+    """Equal-time fronts of one speed-vs-error experiment: each store's time to stated error
+    levels, with bootstrap intervals over seeds, and the kd_precomputed / octree_splat verdict."""
+    sve = rows(f"{experiment}/runs.csv")
+    if sve:
+        # Equal-time Pareto fronts per store, time to two error levels (2x and 4x the reference's
+        # measured noise floor) interpolated on each front, with bootstrap intervals over seeds.
+        stores = sorted({r["store"] for r in sve if r.get("relmse")})
+        configs = {s: configurations(sve, s) for s in stores}
+        seeds = {len(v) for c in configs.values() for v in c.values()}
+        floors = [float(r["reference_noise"]) for r in sve if r.get("reference_noise")]
+        floor = sum(floors) / len(floors) if floors else None
+        # The levels: 2x and 4x the reference noise floor (what the issue asks; out of reach of a
+        # sweep at fixed gather rays and spp), and 1.05x / 1.2x the worst store's best mean
+        # error, the quality every store reaches in this sweep.
+        worst_best = max(min(e for _, e in front_of_means(configs[s])) for s in stores) if stores else None
+        levels = ([(level * floor, f"{level}x the reference noise {floor:.4f}") for level in (2, 4)] if floor else []) + \
+                 ([(m * worst_best, f"{m}x the worst store's best mean") for m in (1.05, 1.2)] if worst_best else [])
+        if levels:
+            for target, label in levels:
+                res = {s: bootstrap_time_to_error(configs[s], target) for s in stores}
+
+                def show(s):
+                    est, lo, hi, share = res[s]
+                    if est is None:
+                        return f"{s} not reached"
+                    if lo is None:
+                        return f"{s} {f(est)} s (reached in {100 * share:.0f}% of resamples)"
+                    return f"{s} {f(est)} s [{f(lo)}, {f(hi)}]"
+                ratio = "-"
+                kd, oc = res.get("kd_precomputed"), res.get("octree_splat")
+                if kd and oc and kd[0] and oc[0]:
+                    verdict = compare_intervals(oc[1:3], kd[1:3])
+                    ratio = f"{kd[0] / oc[0]:.2f}x kd_precomputed / octree_splat: " + (
+                        "octree faster" if verdict == "a faster" else "kd faster" if verdict == "b faster" else "not resolved")
+                add(f"Time to relMSE <= {target:.4f} ({label}), final gather, " +
+                    (f"{min(seeds)}" if min(seeds) == max(seeds) else f"{min(seeds)}-{max(seeds)}") +
+                    " seeds per point, 95% bootstrap intervals",
+                    "kd-tree several times longer", "; ".join(show(s) for s in stores), ratio, f"{experiment}/runs.csv")
+        else:
+            missing("Time to comparable quality (needs reference_noise: re-run speed_vs_error)",
+                    "kd-tree several times longer", f"{experiment}/runs.csv")
+    else:
+        missing("Time to comparable quality", "kd-tree several times longer", f"{experiment}/runs.csv")
+
+
 def main():
     out = []
     stamp = set()
@@ -134,47 +180,8 @@ def main():
     else:
         missing("Splat rate per extra depth level; voxelization time", "halves; 3.5 s", "depth_sweep/runs.csv")
 
-    sve = rows("speed_vs_error/runs.csv")
-    if sve:
-        # Equal-time Pareto fronts per store, time to two error levels (2x and 4x the reference's
-        # measured noise floor) interpolated on each front, with bootstrap intervals over seeds.
-        stores = sorted({r["store"] for r in sve if r.get("relmse")})
-        configs = {s: configurations(sve, s) for s in stores}
-        seeds = {len(v) for c in configs.values() for v in c.values()}
-        floors = [float(r["reference_noise"]) for r in sve if r.get("reference_noise")]
-        floor = sum(floors) / len(floors) if floors else None
-        # The levels: 2x and 4x the reference noise floor (what the issue asks; out of reach of a
-        # sweep at fixed gather rays and spp), and 1.05x / 1.2x the worst store's best mean
-        # error, the quality every store reaches in this sweep.
-        worst_best = max(min(e for _, e in front_of_means(configs[s])) for s in stores) if stores else None
-        levels = ([(level * floor, f"{level}x the reference noise {floor:.4f}") for level in (2, 4)] if floor else []) + \
-                 ([(m * worst_best, f"{m}x the worst store's best mean") for m in (1.05, 1.2)] if worst_best else [])
-        if levels:
-            for target, label in levels:
-                res = {s: bootstrap_time_to_error(configs[s], target) for s in stores}
-
-                def show(s):
-                    est, lo, hi, share = res[s]
-                    if est is None:
-                        return f"{s} not reached"
-                    if lo is None:
-                        return f"{s} {f(est)} s (reached in {100 * share:.0f}% of resamples)"
-                    return f"{s} {f(est)} s [{f(lo)}, {f(hi)}]"
-                ratio = "-"
-                kd, oc = res.get("kd_precomputed"), res.get("octree_splat")
-                if kd and oc and kd[0] and oc[0]:
-                    verdict = compare_intervals(oc[1:3], kd[1:3])
-                    ratio = f"{kd[0] / oc[0]:.2f}x kd_precomputed / octree_splat: " + (
-                        "octree faster" if verdict == "a faster" else "kd faster" if verdict == "b faster" else "not resolved")
-                add(f"Time to relMSE <= {target:.4f} ({label}), final gather, " +
-                    (f"{min(seeds)}" if min(seeds) == max(seeds) else f"{min(seeds)}-{max(seeds)}") +
-                    " seeds per point, 95% bootstrap intervals",
-                    "kd-tree several times longer", "; ".join(show(s) for s in stores), ratio, "speed_vs_error/runs.csv")
-        else:
-            missing("Time to comparable quality (needs reference_noise: re-run speed_vs_error)",
-                    "kd-tree several times longer", "speed_vs_error/runs.csv")
-    else:
-        missing("Time to comparable quality", "kd-tree several times longer", "speed_vs_error/runs.csv")
+    for experiment in ("speed_vs_error", "speed_vs_error_samples"):
+        speed_vs_error_rows(experiment, add, missing)
 
     hc = rows("hard_cases/runs.csv")
     if hc and any(r.get("store_relmse_r0_1") for r in hc):
