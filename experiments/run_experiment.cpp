@@ -42,14 +42,20 @@ struct Args {
 
 // The fixed columns (results/README.md); csv_columns() appends the parameters.
 const std::vector<std::string> kColumns = {
+    // what ran, and where it came from
     "experiment", "scene", "store", "engine", "params", "pipeline", "seed", "threads", "commit", "machine", "config",
     "run_index", "repeat", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
-    "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes", "rss_peak_bytes", "rmse", "relmse",
-    "relmse_trimmed", "bias", "smape", "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior",
-    "store_bias_edges", "store_points", "store_unreachable", "store_leak", "store_relmse_r0_1", "store_relmse_r1_3",
-    "store_relmse_r3_", "store_bias_r0_1", "store_bias_r1_3", "store_bias_r3_", "store_points_r0_1", "store_points_r1_3",
-    "store_points_r3_", "noise_relmse", "converged_relmse", "store_image_relmse", "reference", "reference_key", "reference_noise",
-    "quick", "image", "detail"};
+    // speed and memory
+    "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes",
+    "rss_peak_bytes",
+    // image error, and its decomposition
+    "rmse", "relmse", "relmse_trimmed", "bias", "smape", "noise_relmse", "converged_relmse", "store_image_relmse",
+    // store error at fixed points, also by distance to other geometry in kernel radii
+    "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior", "store_bias_edges", "store_points",
+    "store_unreachable", "store_leak", "store_relmse_r0_1", "store_relmse_r1_3", "store_relmse_r3_", "store_bias_r0_1",
+    "store_bias_r1_3", "store_bias_r3_", "store_points_r0_1", "store_points_r1_3", "store_points_r3_",
+    // the reference, the image, store counters
+    "reference", "reference_key", "reference_noise", "quick", "image", "detail"};
 
 std::string machine_name() {
   utsname u{};
