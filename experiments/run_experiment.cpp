@@ -121,7 +121,7 @@ struct Session {
 
 // The path-traced reference (experiments/lib/reference_cache.h), at the render size divided
 // by the reference's downscale.
-void load_or_render_reference(Session& s, const EmbreeTracer& ref_tracer) {
+void prepare_reference(Session& s, const EmbreeTracer& ref_tracer) {
   const ExperimentConfig& cfg = s.cfg;
   if (!cfg.reference_enabled || cfg.render == RenderKind::none) return;
   const ReferenceSpec spec{s.width / cfg.reference_downscale, s.height / cfg.reference_downscale, cfg.reference_spp, cfg.seed};
@@ -135,7 +135,7 @@ void load_or_render_reference(Session& s, const EmbreeTracer& ref_tracer) {
   s.reference_path = r.path;
   s.reference_key = r.key;
   s.reference_noise = r.noise;
-  s.mask = emitter_mask(s.scene, ref_tracer, spec.width, spec.height);
+  s.mask = std::move(r.mask);
 }
 
 struct RunResult {
@@ -233,7 +233,9 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
     write_png(r.image, s.out + "/" + stem + ".png");
     row["image"] = stem + ".png";
     if (s.reference) {
-      const ImageError err = image_error(downscale(r.image, cfg.reference_downscale), *s.reference, s.mask);
+      const int f = cfg.reference_downscale;
+      const Image scaled = downscale(r.image, f);
+      const ImageError err = image_error(scaled, *s.reference, s.mask);
       row["rmse"] = fmt(err.rmse);
       row["relmse"] = fmt(err.relmse);
       row["relmse_trimmed"] = fmt(err.relmse_trimmed);
@@ -241,8 +243,7 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
       row["smape"] = fmt(err.smape);
       if (r.converged.width > 0) {
         // relMSE ~ store error + noise + reference noise (metrics.h, decompose_error).
-        const int f = cfg.reference_downscale;
-        const ErrorDecomposition d = decompose_error(downscale(r.image, f), downscale(r.other_seed, f),
+        const ErrorDecomposition d = decompose_error(scaled, downscale(r.other_seed, f),
                                                      downscale(r.converged, f), r.samples_ratio, *s.reference,
                                                      s.reference_noise, s.mask);
         row["noise_relmse"] = fmt(d.noise);
@@ -357,7 +358,7 @@ int run(const Args& args) {
   // The config this folder's rows came from, overrides applied.
   write_text_atomic(s.out + "/config.toml", cfg.effective_toml);
 
-  load_or_render_reference(s, ref_tracer);
+  prepare_reference(s, ref_tracer);
   if (cfg.store_error_points > 0)
     s.ref_points = reference_points(s.scene, ref_tracer, cfg.store_error_points, cfg.store_error_samples, cfg.seed, s.threads);
 

@@ -1,4 +1,6 @@
 """Helpers shared by tables.py and plot.py for reading results/*/runs.csv rows."""
+import math
+import random
 
 
 def detail(row, key):
@@ -95,7 +97,6 @@ def pareto_front(points):
 def time_to_error(front, target):
     """Time at which a front first reaches error <= target, interpolated log-log between the
     front's points; None when it never does."""
-    import math
     for i, (t, e) in enumerate(front):
         if e <= target:
             if i == 0:
@@ -115,7 +116,6 @@ def bootstrap_time_to_error(configs, target, rounds=1000, seed=1):
     front of per-configuration means; the 95% interval from resampling each configuration's seeds
     with replacement (fixed seed: reproducible); `reached` the share of resamples that reach it
     (the interval is None when fewer than 95% do)."""
-    import random
     rng = random.Random(seed)
     estimate = time_to_error(front_of_means(configs), target)
     samples, reached = [], 0

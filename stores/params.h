@@ -48,12 +48,6 @@ concept StoreParams = std::default_initializable<P> && std::copyable<P> && requi
 
 namespace params_detail {
 
-inline std::string number_text(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 // The value as a config would write it: shortest round-trip form for floats.
 template <class V>
 std::string value_text(const V& v) {
@@ -69,7 +63,7 @@ std::string value_text(const V& v) {
 }
 
 inline std::string range_text(const Range& r) {
-  return std::string(r.lo_open ? "(" : "[") + number_text(r.lo) + ", " + number_text(r.hi) + "]";
+  return std::string(r.lo_open ? "(" : "[") + value_text(r.lo) + ", " + value_text(r.hi) + "]";
 }
 
 inline std::string check_text(const Range& r) { return range_text(r); }

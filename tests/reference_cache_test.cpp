@@ -84,8 +84,8 @@ TEST(ReferenceCache, TwoHalfNoiseHasTheClosedForm) {
   // so the noise is d^2 / (r^2 + 0.01 r^2) for a constant r.
   Image a(8, 8), b(8, 8);
   for (std::size_t i = 0; i < a.pixels.size(); ++i) a.pixels[i] = Rgb(1.1f), b.pixels[i] = Rgb(0.9f);
-  EXPECT_NEAR(two_half_noise(a, 8, b, 8, {}), 0.01 / 1.01, 1e-6);
-  EXPECT_EQ(two_half_noise(a, 8, a, 8, {}), 0.0);
+  EXPECT_NEAR(combine_halves(a, 8, b, 8, {}).noise, 0.01 / 1.01, 1e-6);
+  EXPECT_EQ(combine_halves(a, 8, a, 8, {}).noise, 0.0);
 }
 
 TEST(ReferenceCache, CopiedSceneWithABrighterLightGetsANewReference) {

@@ -14,8 +14,7 @@ RelativeError relative_error(const double* x, const double* r, std::size_t n, do
   double mean_r = 0, mean_diff = 0, se = 0, sm = 0;
   for (std::size_t i = 0; i < n; ++i) mean_r += r[i];
   mean_r /= static_cast<double>(n);
-  const double eps_mean = fixed_mean_ref >= 0 ? fixed_mean_ref : mean_r;
-  const double eps = 1e-2 * eps_mean * eps_mean;
+  const double eps = relmse_eps(fixed_mean_ref >= 0 ? fixed_mean_ref : mean_r);
   std::vector<double> terms(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double d = x[i] - r[i];
@@ -58,8 +57,7 @@ double difference_noise(const Image& a, const Image& b, const Image& ref, double
     if (mask.empty() || !mask[i])
       for (int c = 0; c < 3; ++c) mean += ref.pixels[i][c], ++count;
   if (!count) return 0;
-  mean /= static_cast<double>(count);
-  const double eps = 1e-2 * mean * mean;
+  const double eps = relmse_eps(mean / static_cast<double>(count));
   double sum = 0;
   for (std::size_t i = 0; i < ref.pixels.size(); ++i) {
     if (!mask.empty() && mask[i]) continue;

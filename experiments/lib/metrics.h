@@ -20,6 +20,9 @@
 
 namespace octgi {
 
+// The eps of the relMSE for a reference mean: the one place the definition's 1e-2 lives.
+inline double relmse_eps(double mean_ref) { return 1e-2 * mean_ref * mean_ref; }
+
 struct RelativeError {
   double relmse = 0, relmse_trimmed = 0, bias = 0, rmse = 0, smape = 0;
   std::size_t samples = 0;

@@ -42,12 +42,13 @@ std::string reference_key(const Scene& scene, const ReferenceSpec& spec) {
   return hex;
 }
 
-double two_half_noise(const Image& a, int na, const Image& b, int nb, const std::vector<std::uint8_t>& mask) {
+CombinedHalves combine_halves(const Image& a, int na, const Image& b, int nb, const std::vector<std::uint8_t>& mask) {
   const double n = na + nb;
-  Image mean(a.width, a.height);
+  CombinedHalves c{Image(a.width, a.height)};
   for (std::size_t i = 0; i < a.pixels.size(); ++i)
-    mean.pixels[i] = (a.pixels[i] * static_cast<float>(na) + b.pixels[i] * static_cast<float>(nb)) / static_cast<float>(n);
-  return difference_noise(a, b, mean, static_cast<double>(na) * nb / (n * n), mask);
+    c.mean.pixels[i] = (a.pixels[i] * static_cast<float>(na) + b.pixels[i] * static_cast<float>(nb)) / static_cast<float>(n);
+  c.noise = difference_noise(a, b, c.mean, static_cast<double>(na) * nb / (n * n), mask);
+  return c;
 }
 
 std::string reference_path(const std::string& dir, const std::string& stem, const ReferenceSpec& spec, const std::string& key) {

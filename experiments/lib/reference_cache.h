@@ -29,13 +29,19 @@ std::string reference_key(const Scene& scene, const ReferenceSpec& spec);
 struct Reference {
   Image image;
   double noise = 0;  // expected relMSE of `image` against the converged truth (emitters masked)
+  std::vector<std::uint8_t> mask;  // the scene's emitters at the reference's resolution
   std::string key, path;
   bool rendered = false;  // false: read from the cache
 };
 
-// The expected relMSE of the average of two independent estimates a (na samples) and b (nb)
-// against the truth: per sample the variance of the mean is (a - b)^2 na nb / (na + nb)^2.
-double two_half_noise(const Image& a, int na, const Image& b, int nb, const std::vector<std::uint8_t>& mask);
+// Two independent estimates a (na samples) and b (nb) of one image: their sample-weighted
+// average, and its expected relMSE against the truth (per sample the variance of the mean is
+// (a - b)^2 na nb / (na + nb)^2).
+struct CombinedHalves {
+  Image mean;
+  double noise = 0;
+};
+CombinedHalves combine_halves(const Image& a, int na, const Image& b, int nb, const std::vector<std::uint8_t>& mask);
 
 // The cache file for a key: DIR/STEM_WxH_SPPspp_seedS_KEY.exr.
 std::string reference_path(const std::string& dir, const std::string& stem, const ReferenceSpec& spec, const std::string& key);
@@ -50,6 +56,7 @@ Reference load_or_render_reference(const Scene& scene, const T& tracer, const st
   Reference r;
   r.key = reference_key(scene, spec);
   r.path = reference_path(cache_dir, stem, spec, r.key);
+  r.mask = emitter_mask(scene, tracer, spec.width, spec.height);
   if (read_cached_reference(r.path, r.key, r)) return r;
   PathParams pp;
   pp.width = spec.width;
@@ -62,10 +69,9 @@ Reference load_or_render_reference(const Scene& scene, const T& tracer, const st
   pp.spp = nb;
   pp.seed = spec.seed ^ 0x9e3779b97f4a7c15ull;  // an independent second half
   const Image b = render_path_traced(scene, tracer, pp);
-  r.image = Image(a.width, a.height);
-  for (std::size_t i = 0; i < a.pixels.size(); ++i)
-    r.image.pixels[i] = (a.pixels[i] * static_cast<float>(na) + b.pixels[i] * static_cast<float>(nb)) / static_cast<float>(na + nb);
-  r.noise = two_half_noise(a, na, b, nb, emitter_mask(scene, tracer, a.width, a.height));
+  CombinedHalves halves = combine_halves(a, na, b, nb, r.mask);
+  r.image = std::move(halves.mean);
+  r.noise = halves.noise;
   r.rendered = true;
   write_cached_reference(r);
   return r;

@@ -9,13 +9,19 @@
 
 namespace octgi {
 
+// The estimate's squared radius: the farthest of the k neighbours, or the cap when fewer than k
+// lie inside it.
+inline float knn_radius2(const Neighbour* nb, int count, int k, float max_d2) {
+  float r2 = 0.0f;
+  for (int i = 0; i < count; ++i) r2 = std::max(r2, nb[i].d2);
+  return count < k ? max_d2 : r2;
+}
+
 template <class NormalAt, class PowerAt>
 Rgb knn_estimate(const Neighbour* nb, int count, int k, float max_d2, const vec3& n, float normal_cos,
                  int min_photons, Kernel kernel, float cone_k, NormalAt&& normal_at, PowerAt&& power_at) {
   if (count == 0) return Rgb(0.0f);
-  float r2 = 0.0f;
-  for (int i = 0; i < count; ++i) r2 = std::max(r2, nb[i].d2);
-  if (count < k) r2 = max_d2;
+  const float r2 = knn_radius2(nb, count, k, max_d2);
   if (!(r2 > 0.0f) || !std::isfinite(r2)) return Rgb(0.0f);
   Rgb sum(0.0f);
   int accepted = 0;

@@ -45,6 +45,8 @@ struct Geometry {
   vec3 origin;
   float side;  // cube side
   int depth;
+  float voxel_side;  // side / 2^depth
+  float cos45;       // the 45-degree clustering threshold
 };
 
 // Recursive SAT descent of one triangle from cell (x, y, z) at `level`. lo, hi: the leaf range
@@ -131,8 +133,7 @@ std::vector<std::size_t> balance_chunks(const std::vector<double>& region_work, 
 // triangle order, a new voxel when a normal is more than 45 degrees from every voxel so far.
 void cluster_cell(const Scene& scene, const Geometry& g, bool two_sided, const big_vector<Pair>& pairs, std::size_t i,
                   std::size_t end, ChunkOut& o) {
-  const float cos45 = std::cos(glm::radians(45.0f));
-  const float voxel_side = g.side / static_cast<float>(1u << g.depth);
+  const float cos45 = g.cos45, voxel_side = g.voxel_side;
   CellVoxels cv;
   vec3 unit[VoxelOctree::kMaxVoxelsPerCell];
   cv.cell = pairs[i].cell;
@@ -227,7 +228,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   auto t0 = std::chrono::steady_clock::now();
   const int threads = params.threads > 0 ? params.threads : default_threads();
   fit_cube(scene, params.depth);
-  const Geometry g{origin_, cube_side_, depth_};
+  const Geometry g{origin_, cube_side_, depth_, voxel_side_, std::cos(glm::radians(45.0f))};
   std::vector<float> tri_cells;  // per triangle, to balance the threads
   const double estimate = estimate_cells(scene, voxel_side_, tri_cells);
   check_memory_budget(estimate, depth_);

@@ -5,10 +5,10 @@
 #include <nanoflann.hpp>
 
 #include <chrono>
+#include <stdexcept>
 
 #include "stores/common/density_estimate.h"
 #include "tracer/core/parallel.h"
-#include <stdexcept>
 
 namespace octgi {
 namespace {
@@ -157,10 +157,7 @@ Rgb KdKnnStore::irradiance(const vec3& x, const vec3& n) const {
 float KdKnnStore::kernel_radius_at(const vec3& x) const {
   auto& buf = tls_neighbours;
   if (buf.size() < static_cast<std::size_t>(params_.k)) buf.resize(params_.k);
-  const int count = gather(x, params_.k, buf.data());
-  float r2 = 0;
-  for (int i = 0; i < count; ++i) r2 = std::max(r2, buf[i].d2);
-  return std::sqrt(count < params_.k ? max_d2_ : r2);
+  return std::sqrt(knn_radius2(buf.data(), gather(x, params_.k, buf.data()), params_.k, max_d2_));
 }
 
 std::vector<std::uint32_t> KdKnnStore::neighbours(const vec3& x, int k) const {

@@ -133,11 +133,9 @@ int OctreeSplatStore::group_shift(std::size_t photons) const {
 // range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
 // voxels reached.
 std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
-                                        SplatCandidates& c) {
-  const double inv_h2 = 1.0 / (static_cast<double>(h_) * h_);
-  const double norm = 3.0 / (kPi * static_cast<double>(h_) * h_);
-  // A loose float radius test first (vectorizable); the exact double test decides.
-  const float h2_loose = h_ * h_ * (1.0f + 1e-5f);
+                                        const SplatKernel& kernel, SplatCandidates& c) {
+  const double inv_h2 = kernel.inv_h2, norm = kernel.norm;
+  const float h2_loose = kernel.h2_loose;
   const std::size_t m = c.size();
   const float* __restrict px = c.px.data();
   const float* __restrict py = c.py.data();
@@ -182,7 +180,8 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
 // The photons listed under region r (cells at region_level_, index (z * side + y) * side + x),
 // group by group; only voxels inside the region are written. Returns the splats made.
 std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count,
-                                           std::size_t r, int group, SplatCandidates& cand, std::uint8_t* reached) {
+                                           std::size_t r, int group, const SplatKernel& kernel, SplatCandidates& cand,
+                                           std::uint8_t* reached) {
   const int rshift = octree_.depth() - region_level_;
   const std::uint32_t rside = 1u << region_level_;
   const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
@@ -218,7 +217,7 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
       });
     for (std::size_t i = 0; g < ge; ++g, ++i) {
       const std::uint32_t* lh = cand.ranges[i].data();
-      const std::size_t accepted = splat_one(photons[members[g]], lh, lh + 3, cand);
+      const std::size_t accepted = splat_one(photons[members[g]], lh, lh + 3, kernel, cand);
       splats += accepted;
       if (accepted > 0) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
     }
@@ -240,6 +239,10 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
         for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);
   });
   const int group = group_shift(n);
+  // The kernel's constants, once per batch. A loose float radius test first (vectorizable);
+  // the exact double test decides.
+  const SplatKernel kernel{1.0 / (static_cast<double>(h_) * h_), 3.0 / (kPi * static_cast<double>(h_) * h_),
+                           h_ * h_ * (1.0f + 1e-5f)};
   std::vector<std::size_t> splat_count(regions, 0);
   big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
   parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
@@ -247,7 +250,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
     for (std::size_t r = rb; r < re; ++r)
       if (!lists.empty(r))
         splat_count[r] = splat_region(photons, lists.members.data() + lists.start[r], lists.start[r + 1] - lists.start[r],
-                                      r, group, cand, reached.data());
+                                      r, group, kernel, cand, reached.data());
   });
   for (std::size_t r = 0; r < regions; ++r) splats_ += splat_count[r];
   for (std::uint8_t r : reached) lost_ += r == 0;

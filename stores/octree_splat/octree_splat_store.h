@@ -93,11 +93,16 @@ class OctreeSplatStore {
     Rgb power;
   };
   struct SplatCandidates;
+  struct SplatKernel {  // the biweight of the paper's 3.3 for this h: 1/h^2, 3/(pi h^2), a loose h^2
+    double inv_h2, norm;
+    float h2_loose;
+  };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
   int group_shift(std::size_t photons) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
-                           int group, SplatCandidates& cand, std::uint8_t* reached);
-  std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c);
+                           int group, const SplatKernel& kernel, SplatCandidates& cand, std::uint8_t* reached);
+  std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
+                        const SplatKernel& kernel, SplatCandidates& c);
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
