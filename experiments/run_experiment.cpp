@@ -18,6 +18,7 @@
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/reference_cache.h"
 #include "experiments/lib/store_error.h"
+#include "experiments/lib/store_error_seeds.h"
 #include "experiments/render/gather.h"
 #include "experiments/render/path_tracer.h"
 #include "tracer/core/atomic_file.h"
@@ -76,13 +77,22 @@ Image downscale(const Image& img, int f) {
   return out;
 }
 
+// store_error.csv (results/README.md): per store configuration over its photon seeds, one row
+// per distance bin ("all" first), the store error at the reference points split into bias^2,
+// variance and the reference's noise (experiments/lib/store_error_seeds.h).
+const std::vector<std::string> kSeedColumns = {
+    "experiment", "scene", "store", "engine", "params", "pipeline", "photons_emitted", "seeds", "seed_list", "threads",
+    "commit", "machine", "config", "points_at", "reference_samples", "quick", "bin", "points", "unreachable", "leak",
+    "relmse", "relmse_ci95", "relmse_trimmed", "bias2", "bias2_ci95", "variance", "variance_ci95", "reference_noise",
+    "reference_noise_ci95", "bias", "bias_ci95"};
+
 // The CSV's columns: the fixed schema (results/README.md), then param_<name> for every
 // parameter of every registered store (empty where the row's store has no such parameter).
-std::vector<std::string> csv_columns() {
-  std::vector<std::string> c = kColumns;
+std::vector<std::string> with_param_columns(std::vector<std::string> c) {
   for (const auto& p : all_param_names()) c.push_back("param_" + p);
   return c;
 }
+std::vector<std::string> csv_columns() { return with_param_columns(kColumns); }
 
 const char* render_mode_name(RenderKind k) {
   switch (k) {
@@ -117,7 +127,58 @@ struct Session {
   int radius_k = 0;
   PhotonList photons;
   PhotonStats photon_stats;
+  // Store error over seeds, per store configuration (every run column but the seed), in the
+  // order first run.
+  struct SeedGroup {
+    SeedDecomposition split;
+    std::map<std::string, std::string> row;  // the configuration's columns
+    std::string seeds;
+  };
+  std::vector<std::pair<std::string, SeedGroup>> seed_groups;
 };
+
+// Adds one run's estimates to its configuration's seed split and rewrites store_error.csv.
+void add_seed_estimates(Session& s, const ExpandedRun& run, const std::map<std::string, std::string>& row,
+                        const StoreEstimates& est) {
+  const std::string key = run.store + "|" + run.params_text + "|" + run.pipeline + "|" + std::to_string(run.emitted) +
+                          "|" + std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" +
+                          std::to_string(run.repeat);
+  auto it = std::find_if(s.seed_groups.begin(), s.seed_groups.end(), [&](const auto& g) { return g.first == key; });
+  if (it == s.seed_groups.end()) {
+    const float reach = kEdgeProbeReach * glm::length(s.scene.bounds.extent());
+    s.seed_groups.emplace_back(key, Session::SeedGroup{SeedDecomposition(s.ref_points, reach), {}, ""});
+    it = s.seed_groups.end() - 1;
+    for (const auto& c : with_param_columns(kSeedColumns))
+      if (row.count(c)) it->second.row[c] = row.at(c);
+  }
+  Session::SeedGroup& g = it->second;
+  g.split.add(est);
+  g.seeds += (g.seeds.empty() ? "" : ";") + std::to_string(run.seed);
+  CsvTable table(with_param_columns(kSeedColumns));
+  for (const auto& [k, group] : s.seed_groups) {
+    for (int bin = -1; bin < kDistanceBins; ++bin) {
+      const SeedErrorSplit e = group.split.split(bin);
+      auto out = group.row;
+      out["seeds"] = std::to_string(e.seeds);
+      out["seed_list"] = group.seeds;
+      out["points_at"] = s.cfg.store_error_at;
+      out["reference_samples"] = std::to_string(s.cfg.store_error_samples);
+      out["bin"] = bin < 0 ? "all" : kDistanceBinNames[bin];
+      out["points"] = std::to_string(e.points);
+      out["unreachable"] = std::to_string(group.split.unreachable());
+      out["leak"] = fmt(group.split.leak());
+      const std::pair<const char*, ErrorTerm> terms[] = {{"relmse", e.relmse}, {"bias2", e.bias2}, {"variance", e.variance},
+                                                         {"reference_noise", e.reference}, {"bias", e.bias}};
+      for (const auto& [name, t] : terms) {
+        out[name] = e.points ? fmt(t.mean) : "";
+        out[std::string(name) + "_ci95"] = e.points > 1 ? fmt(t.ci95) : "";
+      }
+      out["relmse_trimmed"] = e.points ? fmt(e.relmse_trimmed) : "";
+      table.add(out);
+    }
+  }
+  table.write(s.out + "/store_error.csv");
+}
 
 // The path-traced reference (experiments/lib/reference_cache.h), at the render size divided
 // by the reference's downscale.
@@ -224,7 +285,9 @@ RunResult execute(Session& s, const ExpandedRun& run, AnyStore& any, const AnyTr
 }
 
 // The run's CSV row: images written, errors measured, every column filled.
-std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, const AnyStore& any, const RunResult& r) {
+// est: the store's answers at the reference points (left empty without store error).
+std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, const AnyStore& any, const RunResult& r,
+                                          StoreEstimates& seed_estimates) {
   const ExperimentConfig& cfg = s.cfg;
   std::map<std::string, std::string> row;
   if (r.image.width > 0) {
@@ -266,8 +329,12 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
     }
     auto fallback = [&](const vec3& x) { return have_photons ? s.radius_map->kernel_radius_at(x) : 0.0f; };
     const float reach = kEdgeProbeReach * glm::length(s.scene.bounds.extent());
+    StoreEstimates est;
     with_store(any, [&](const auto& store, const auto&) {
-      const StoreError se = store_error(store, s.ref_points, [&](const vec3& x) { return kernel_radius_at(store, x, fallback); }, reach);
+      est = store_estimates(store, s.ref_points, [&](const vec3& x) { return kernel_radius_at(store, x, fallback); });
+    });
+    {
+      const StoreError se = store_error(s.ref_points, est, reach);
       for (int b = 0; b < kDistanceBins; ++b) {
         const std::string bin = kDistanceBinNames[b];
         row["store_relmse_" + bin] = se.bins[b].samples ? fmt(se.bins[b].relmse) : "";
@@ -282,7 +349,8 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
       row["store_points"] = std::to_string(se.reachable.samples);
       row["store_unreachable"] = std::to_string(se.unreachable);
       row["store_leak"] = fmt(se.leak);
-    });
+    }
+    seed_estimates = std::move(est);
   }
   row["experiment"] = cfg.name;
   row["scene"] = s.scene_name;
@@ -359,8 +427,17 @@ int run(const Args& args) {
   write_text_atomic(s.out + "/config.toml", cfg.effective_toml);
 
   prepare_reference(s, ref_tracer);
-  if (cfg.store_error_points > 0)
-    s.ref_points = reference_points(s.scene, ref_tracer, cfg.store_error_points, cfg.store_error_samples, cfg.seed, s.threads);
+  if (cfg.store_error_points > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto count = static_cast<std::size_t>(cfg.store_error_points);
+    s.ref_points = cfg.store_error_at == "gather_hits"
+                       ? reference_points_at(s.scene, ref_tracer, gather_hit_points(s.scene, ref_tracer, s.width, s.height, count, cfg.seed, s.threads),
+                                             cfg.store_error_samples, cfg.seed, s.threads)
+                       : reference_points(s.scene, ref_tracer, count, cfg.store_error_samples, cfg.seed, s.threads);
+    std::fprintf(stderr, "store error: %zu reference points (%s), %d samples each: %.1f s\n", s.ref_points.size(),
+                 cfg.store_error_at.c_str(), cfg.store_error_samples,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
 
   CsvTable csv(csv_columns());
   const std::string csv_path = s.out + "/runs.csv";
@@ -373,9 +450,11 @@ int run(const Args& args) {
     if (run.index % args.shards != args.shard) continue;
     AnyStore any = make_store(run.store, run.params);
     const RunResult r = execute(s, run, any, tracer);
-    const auto row = record(s, run, any, r);
+    StoreEstimates est;
+    const auto row = record(s, run, any, r, est);
     csv.add(row);
     csv.write(csv_path);
+    if (!s.ref_points.empty()) add_seed_estimates(s, run, row, est);
     std::printf("%-4zu %-15s %-22.22s %9zu %9zu %8.2f %8.2f %8.2f %9.0f %10.1f %8s\n", run.index, run.store.c_str(),
                 run.params_text.c_str(), run.emitted, r.build.photons_stored, r.trace_s, r.build.build_s,
                 r.gather.render_s, r.gather.ns_per_query(), r.build.memory_bytes / 1048576.0,

@@ -183,32 +183,47 @@ def main():
     for experiment in ("speed_vs_error", "speed_vs_error_samples"):
         speed_vs_error_rows(experiment, add, missing)
 
-    hc = rows("hard_cases/runs.csv")
-    if hc and any(r.get("store_relmse_r0_1") for r in hc):
-        # Store error at the same fixed points over several photon seeds, by distance to other
-        # geometry in kernel radii: the paper's "boundary bias is harder to fight" as measured.
-        def cell(vals):
-            if not vals:
+    se = rows("hard_cases/store_error.csv")
+    if se:
+        # Store error where the final gather queries the store, over photon seeds, split into
+        # bias^2 and variance per distance bin (experiments/lib/store_error_seeds.h): the paper's
+        # "boundary bias is harder to fight" as measured. Intervals: 95% over points.
+        def term(r, name, signed=False):
+            if not r.get(name):
                 return "-"
-            m, h = mean_ci(vals)
-            return f"{m:+.3f} +- {h:.3f}" if h != float("inf") else f"{m:+.3f}"
+            m, h = float(r[name]), r.get(name + "_ci95")
+            body = f"{m:+.3f}" if signed else f(m)
+            return body + (f" +- {float(h):.3f}" if signed and h else f" +- {f(float(h), 2)}" if h else "")
         groups = {}
-        for r in hc:
-            groups.setdefault((r["store"], r["engine"]), []).append(r)
-        for (store, engine), rs in sorted(groups.items()):
+        for r in se:
+            groups.setdefault((r["store"], r["params"], r["photons_emitted"]), {})[r["bin"]] = r
+        for (store, params, emitted), bins in groups.items():
             parts = []
-            for b, label in (("r0_1", "< 1 radius"), ("r1_3", "1-3 radii"), ("r3_", "> 3 radii")):
-                bias = [float(r["store_bias_" + b]) for r in rs if r.get("store_bias_" + b)]
-                rel = [float(r["store_relmse_" + b]) for r in rs if r.get("store_relmse_" + b)]
-                pts = rs[0].get("store_points_" + b, "0")
-                m, h = mean_ci(rel) if rel else (float("nan"), float("inf"))
-                parts.append(f"{label} ({pts} pts): bias {cell(bias)}, relMSE {f(m)}" + (f" +- {f(h)}" if h != float("inf") else ""))
-            add(f"Store error at {rs[0]['store_points']} fixed points by distance to edges/contacts, {store} {engine}, "
-                f"{len(rs)} photon seeds (mean +- 95% interval)", "boundary bias harder to fight for the octree",
-                "; ".join(parts), "-", "hard_cases/runs.csv")
+            for b, label in (("all", "all"), ("r0_1", "< 1 radius"), ("r1_3", "1-3 radii"), ("r3_", "> 3 radii")):
+                r = bins.get(b)
+                if r is None or not r.get("relmse"):
+                    parts.append(f"{label}: no points")
+                    continue
+                parts.append(f"{label} ({r['points']} pts): bias {term(r, 'bias', True)}, bias^2 {term(r, 'bias2')}, "
+                             f"variance {term(r, 'variance')}")
+            a = bins.get("all", {})
+            add(f"Store error at {a.get('points', '?')} {a.get('points_at', '')} points by distance to edges/contacts "
+                f"in kernel radii, {store} {params}, {int(emitted):,} photons, {a.get('seeds', '?')} photon seeds, "
+                f"reference noise {term(a, 'reference_noise')}, {a.get('unreachable', '?')} unreachable (leak {a.get('leak', '-')})",
+                "boundary bias harder to fight for the octree", "; ".join(parts), "-", "hard_cases/store_error.csv")
+        # kd_precomputed's bright bias against its fraction: Christensen's nearest-point lookup picks
+        # the nearest of points placed with the photon density, so the chosen point lies up the
+        # density gradient on average; the bias is |grad E / E|^2 / (2 pi rho_pre) to first order,
+        # rho_pre = fraction x photon density: bias x fraction constant (tests/kd_precomputed_bias_test).
+        pre = sorted(((float(r["param_fraction"]), float(r["bias"]), float(r["bias_ci95"] or 0)) for r in se
+                      if r["store"] == "kd_precomputed" and r["bin"] == "all" and r.get("bias") and r.get("param_fraction")))
+        if len(pre) > 1:
+            add("kd_precomputed mean bias against its fraction (all points; bias x fraction in brackets)",
+                "-", "; ".join(f"fraction {fr:g}: {b:+.4f} +- {h:.4f} [{b * fr:+.5f}]" for fr, b, h in pre), "-",
+                "hard_cases/store_error.csv")
     else:
         missing("Store error by distance to edges, over photon seeds", "boundary bias harder to fight for the octree",
-                "hard_cases/runs.csv")
+                "hard_cases/store_error.csv")
 
     mem = rows("memory_scaling/runs.csv")
     if mem:

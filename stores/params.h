@@ -126,12 +126,14 @@ struct Table {
 
 }  // namespace params_detail
 
-// Throws ParamError (line 0) for the first field outside its declared range or choices.
+// Throws ParamError (line 0) for the first field outside its declared range or choices, then
+// for a combination the Params' optional check() refuses (a rule between fields).
 template <StoreParams P>
 void validate_params(const P& p) {
   P copy = p;
   params_detail::Validator v;
   copy.visit(v);
+  if constexpr (requires { p.check(); }) p.check();
 }
 
 // (name, value as text) for every parameter, in declaration order.

@@ -145,7 +145,12 @@ void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig&
       c.converged_gather_rays = static_cast<int>(in.integer(*n, "error.converged_gather_rays", 1, 1 << 16));
   }
   if (const toml::table* r = root["store_error"].as_table()) {
-    in.only(*r, {"points", "samples"}, "store_error");
+    in.only(*r, {"points", "samples", "at"}, "store_error");
+    if (const toml::node* n = r->get("at")) {
+      c.store_error_at = in.string(*n, "store_error.at");
+      if (c.store_error_at != "surface" && c.store_error_at != "gather_hits")
+        in.fail(*n, "store_error.at", "unknown '" + c.store_error_at + "' (valid: surface, gather_hits)");
+    }
     if (const toml::node* n = r->get("points")) c.store_error_points = static_cast<int>(in.integer(*n, "store_error.points", 0, 1 << 20));
     if (const toml::node* n = r->get("samples")) c.store_error_samples = static_cast<int>(in.integer(*n, "store_error.samples", 1, 1 << 20));
   }

@@ -36,6 +36,7 @@ struct ExperimentConfig {
   bool reference_enabled = true;
   int reference_spp = 256, reference_downscale = 1;
   int store_error_points = 0, store_error_samples = 256;  // [store_error]: 0 points = off
+  std::string store_error_at = "surface";  // surface (area-uniform) | gather_hits (where the final gather queries)
   // [error]: decompose each run's image error into store error, Monte Carlo noise and reference
   // noise (two more renders per run: one with another pixel seed, one converged).
   bool decompose = false;

@@ -154,6 +154,24 @@ Rgb KdKnnStore::irradiance(const vec3& x, const vec3& n) const {
                       [&](std::uint32_t j) { return powers_[j]; });
 }
 
+Rgb KdKnnStore::irradiance_without(const vec3& x, const vec3& n, std::uint32_t photon) const {
+  auto& buf = tls_neighbours;
+  const int k = params_.k;
+  if (buf.size() < static_cast<std::size_t>(k) + 1) buf.resize(k + 1);
+  int count = gather(x, k + 1, buf.data());
+  // Drop the photon itself; when it is not among them (a coincident twin won the tie), the
+  // farthest, so that k remain either way.
+  int drop = -1;
+  for (int i = 0; i < count; ++i)
+    if (original_[buf[i].index] == photon) drop = i;
+  if (drop < 0 && count == k + 1)
+    drop = static_cast<int>(std::max_element(buf.begin(), buf.begin() + count) - buf.begin());
+  if (drop >= 0) buf[drop] = buf[--count];
+  return knn_estimate(buf.data(), count, k, max_d2_, n, params_.normal_cos, params_.min_photons, kernel_,
+                      params_.cone_k, [&](std::uint32_t j) { return normals_[j]; },
+                      [&](std::uint32_t j) { return powers_[j]; });
+}
+
 float KdKnnStore::kernel_radius_at(const vec3& x) const {
   auto& buf = tls_neighbours;
   if (buf.size() < static_cast<std::size_t>(params_.k)) buf.resize(params_.k);

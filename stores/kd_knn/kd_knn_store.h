@@ -63,6 +63,9 @@ class KdKnnStore {
   // The estimate's radius at x: the k-th neighbour's distance, or the cap when fewer lie within.
   float kernel_radius_at(const vec3& x) const;
 
+  // The estimate at photon `photon`'s own position (x, n) from the k nearest of the other photons:
+  // leave-one-out, so the photon does not count itself at the kernel's peak weight.
+  Rgb irradiance_without(const vec3& x, const vec3& n, std::uint32_t photon) const;
   // The k nearest photons (indices into the photon list given to build), nearest first; for
   // engine-agreement tests. Does not apply the normal test.
   std::vector<std::uint32_t> neighbours(const vec3& x, int k) const;

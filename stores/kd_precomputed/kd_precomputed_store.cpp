@@ -20,12 +20,34 @@ BuildStats KdPrecomputedStore::build(const Scene& scene, const PhotonList& photo
   const double f = params.fraction;
   for (std::size_t i = 0; i < photons.size(); ++i)
     if (std::floor((i + 1) * f) > std::floor(i * f)) chosen.push_back(static_cast<std::uint32_t>(i));
+  // estimate_from = unselected: the photons not chosen, their power scaled by 1 / (1 - fraction)
+  // to carry the whole flux. A point's estimate then does not share photons with the choice of
+  // points, so the nearest-point lookup cannot favour points whose estimate reads low.
+  KdKnnStore unselected;
+  const bool use_unselected = params.estimate_from == "unselected";
+  if (use_unselected) {
+    PhotonList rest;
+    std::size_t next = 0;
+    for (std::size_t i = 0; i < photons.size(); ++i) {
+      if (next < chosen.size() && chosen[next] == i) {
+        ++next;
+        continue;
+      }
+      Photon p = photons[i];
+      p.power /= static_cast<float>(1.0 - f);
+      rest.push_back(p);
+    }
+    unselected.build(scene, rest, params.knn, ctx);
+  }
   big_vector<Rgb> e(chosen.size());
   const int threads = ctx.thread_count();
+  const bool leave_one_out = params.estimate_from == "all_but_self";
   parallel_for(chosen.size(), threads, 1024, [&](std::size_t b, std::size_t end, int) {
     for (std::size_t i = b; i < end; ++i) {
       const Photon& p = photons[chosen[i]];
-      e[i] = knn.irradiance(p.position, p.normal);
+      e[i] = use_unselected  ? unselected.irradiance(p.position, p.normal)
+             : leave_one_out ? knn.irradiance_without(p.position, p.normal, chosen[i])
+                             : knn.irradiance(p.position, p.normal);
     }
   });
   auto t2 = std::chrono::steady_clock::now();

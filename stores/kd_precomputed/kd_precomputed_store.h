@@ -17,6 +17,7 @@ struct KdPrecomputedParams {
   float fraction = 0.25f;
   float lookup_cos = 0.7f;
   float lookup_radius = 0.0f;
+  std::string estimate_from = "all";
 
   template <class V>
   void visit(V& v) {
@@ -24,6 +25,14 @@ struct KdPrecomputedParams {
     v("fraction", fraction, "share of photons that carry a precomputed irradiance", Range{0, 1, true});
     v("lookup_cos", lookup_cos, "minimum dot(point normal, query normal) of the lookup", Range{-1, 1});
     v("lookup_radius", lookup_radius, "lookup radius cap (scene units), 0: the estimate's max_radius", Range{0, 1e30});
+    v("estimate_from", estimate_from,
+      "photons of the precomputed estimates: all (Christensen), all_but_self (leave-one-out), unselected "
+      "(the photons not chosen as points, power / (1 - fraction))",
+      OneOf{{"all", "all_but_self", "unselected"}});
+  }
+  void check() const {
+    if (estimate_from == "unselected" && !(fraction < 1))
+      throw ParamError("estimate_from", 0, "parameter 'estimate_from' = unselected needs fraction < 1 (no photon is left unselected)");
   }
 };
 
