@@ -180,7 +180,7 @@ def main():
     else:
         missing("Splat rate per extra depth level; voxelization time", "halves; 3.5 s", "depth_sweep/runs.csv")
 
-    for experiment in ("speed_vs_error", "speed_vs_error_samples"):
+    for experiment in ("speed_vs_error", "speed_vs_error_samples", "speed_vs_error_floor"):
         speed_vs_error_rows(experiment, add, missing)
 
     se = rows("hard_cases/store_error.csv")
@@ -211,15 +211,35 @@ def main():
                 f"in kernel radii, {store} {params}, {int(emitted):,} photons, {a.get('seeds', '?')} photon seeds, "
                 f"reference noise {term(a, 'reference_noise')}, {a.get('unreachable', '?')} unreachable (leak {a.get('leak', '-')})",
                 "boundary bias harder to fight for the octree", "; ".join(parts), "-", "hard_cases/store_error.csv")
-        # kd_precomputed's bright bias against its fraction: Christensen's nearest-point lookup picks
-        # the nearest of points placed with the photon density, so the chosen point lies up the
-        # density gradient on average; the bias is |grad E / E|^2 / (2 pi rho_pre) to first order,
-        # rho_pre = fraction x photon density: bias x fraction constant (tests/kd_precomputed_bias_test).
-        pre = sorted(((float(r["param_fraction"]), float(r["bias"]), float(r["bias_ci95"] or 0)) for r in se
+        # kd_precomputed's bias against its fraction and where its estimates come from
+        # (tests/kd_precomputed_bias_test.cpp): all = Christensen (the point's own photon at the
+        # kernel's peak, +3/(k-2), against the nearest-point choice favouring sparse points),
+        # all_but_self = the choice alone, unselected = neither.
+        pre = sorted(((r.get("param_estimate_from") or "all", float(r["param_fraction"]), float(r["bias"]),
+                       float(r["bias_ci95"] or 0)) for r in se
                       if r["store"] == "kd_precomputed" and r["bin"] == "all" and r.get("bias") and r.get("param_fraction")))
         if len(pre) > 1:
-            add("kd_precomputed mean bias against its fraction (all points; bias x fraction in brackets)",
-                "-", "; ".join(f"fraction {fr:g}: {b:+.4f} +- {h:.4f} [{b * fr:+.5f}]" for fr, b, h in pre), "-",
+            add("kd_precomputed mean bias (all points, 95% interval) by estimate_from and fraction",
+                "-", "; ".join(f"{src} {fr:g}: {b:+.4f} +- {h:.4f}" for src, fr, b, h in pre), "-",
+                "hard_cases/store_error.csv")
+        # The paper's boundary claim in one row: bias^2 within one kernel radius of other geometry,
+        # each store's default configuration (the first of its rows), octree_splat against kd_knn.
+        near = []
+        for (store, params, emitted), bins in groups.items():
+            r = bins.get("r0_1")
+            if r and r.get("bias2"):
+                near.append((store, params, float(r["bias2"]), float(r["bias2_ci95"] or "inf"), r["points"]))
+        first = {}
+        for row in near:
+            first.setdefault(row[0], row)
+        if "octree_splat" in first and "kd_knn" in first:
+            (_, _, ob, oh, _), (_, _, kb, kh, _) = first["octree_splat"], first["kd_knn"]
+            verdict = compare_intervals((ob - oh, ob + oh), (kb - kh, kb + kh))
+            add("Boundary bias^2 within one kernel radius of edges/contacts (95% intervals)",
+                "boundary bias harder to fight for the octree",
+                "; ".join(f"{s} {p} ({n} pts): {f(b)} +- {f(h, 2)}" for s, p, b, h, n in near),
+                f"octree_splat {first['octree_splat'][1]} vs kd_knn {first['kd_knn'][1]}: " + ("octree smaller" if verdict == "a faster" else
+                                               "octree larger" if verdict == "b faster" else "not resolved"),
                 "hard_cases/store_error.csv")
     else:
         missing("Store error by distance to edges, over photon seeds", "boundary bias harder to fight for the octree",

@@ -136,6 +136,46 @@ TEST(RunExperiment, PixelSampleAndGatherRayListsAreSwept) {
   EXPECT_LT(std::stod(rows[4][relmse]), std::stod(rows[1][relmse]));  // 32x the samples: less noise
 }
 
+TEST(RunExperiment, StoreErrorOverSeedsSplitsIntoBiasVarianceAndReferenceNoisePerBin) {
+  std::string dir = test::temp_dir();
+  std::string text = config_text("[store_error]\nat = \"gather_hits\"\npoints = 64\nsamples = 16\n"
+                                 "[[run]]\nstore = \"kd_knn\"\n[[run]]\nstore = \"octree_splat\"\nparams = { depth = 5 }\n");
+  text.replace(text.find("seed = 3"), 8, "seed = [3, 4, 5]");
+  text.replace(text.find("mode = \"direct_visualization\""), 29, "mode = \"none\"");
+  const std::string cfg = test::write_file(dir, "c.toml", text);
+  Result r = run_tool(cfg + " --out " + dir + "/out", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = test::read_csv(dir + "/out/store_error.csv");
+  ASSERT_EQ(rows.size(), 1u + 2 * 4);  // two configurations x (all + three bins)
+  const auto col = [&](const char* name) { return test::column(rows[0], name); };
+  const int store = col("store"), bin = col("bin"), seeds = col("seeds"), list = col("seed_list"), points = col("points"),
+            relmse = col("relmse"), bias2 = col("bias2"), variance = col("variance"), ref = col("reference_noise"),
+            at = col("points_at");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i][seeds], "3");
+    EXPECT_EQ(rows[i][list], "3;4;5");
+    EXPECT_EQ(rows[i][at], "gather_hits");
+    const char* const bins[] = {"all", "r0_1", "r1_3", "r3_"};
+    EXPECT_EQ(rows[i][bin], bins[(i - 1) % 4]);
+    if (rows[i][relmse].empty()) continue;
+    const double parts = std::stod(rows[i][bias2]) + std::stod(rows[i][variance]) + std::stod(rows[i][ref]);
+    EXPECT_NEAR(parts, std::stod(rows[i][relmse]), 1e-5 * std::stod(rows[i][relmse]) + 1e-9);
+    EXPECT_GT(std::stod(rows[i][variance]), 0.0);  // 2000 photons: noisy
+  }
+  EXPECT_EQ(rows[1][store], "kd_knn");
+  EXPECT_EQ(rows[5][store], "octree_splat");
+  EXPECT_EQ(rows[1][points], "64");
+  int binned = 0;
+  for (int b = 2; b <= 4; ++b) binned += std::stoi(rows[b][points]);
+  EXPECT_LE(binned, 64);
+  EXPECT_GT(binned, 0);
+}
+
+TEST(RunExperiment, UnknownStoreErrorPlacementIsRefused) {
+  expect_config_error("[store_error]\nat = \"everywhere\"\npoints = 8\n[[run]]\nstore = \"kd_knn\"\n",
+                      "store_error.at");
+}
+
 TEST(RunExperiment, RepeatedSeedIsRefused) {
   std::string dir = test::temp_dir();
   std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n");

@@ -6,6 +6,12 @@
 // descent of a heap-order kd-tree, O(log M), prefetching grandchildren. (Batches: 16 descents
 // interleaved node by node measured slower than one after another, 724 vs 504 ns, so batches
 // use the plain loop.) Memory: 16 + 24 bytes per precomputed point.
+// Bias (tests/kd_precomputed_bias_test.cpp): Christensen's estimate at a photon counts that
+// photon at the kernel's peak (+3/(k-2) for the biweight), while the nearest-point lookup favours
+// points with few points near them, whose estimates read low; at fraction 1 the two nearly
+// cancel, at lower fractions the first wins (the sparser, the brighter). estimate_from =
+// unselected estimates from the photons not chosen as points, an independent thinning, and has
+// neither; all_but_self shows the lookup's part alone. The default is Christensen's.
 #pragma once
 #include "stores/irradiance_store.h"
 #include "stores/kd_knn/kd_knn_store.h"
