@@ -22,6 +22,7 @@ endif()
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(TinyGLTF REQUIRED)
 find_package(embree 3 REQUIRED)
 # OpenEXR through pkg-config: Debian's Imath CMake config references a Python module we do not need.
 find_package(PkgConfig REQUIRED)
@@ -62,7 +63,7 @@ add_library(octgi_core STATIC ${CORE_SOURCES})
 target_include_directories(octgi_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(octgi_core PUBLIC OCTGI_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                             OCTGI_COMMIT="${OCTGI_COMMIT}")
-target_link_libraries(octgi_core PUBLIC glm::glm tomlplusplus::tomlplusplus Threads::Threads)
+target_link_libraries(octgi_core PUBLIC glm::glm tomlplusplus::tomlplusplus Threads::Threads PRIVATE TinyGLTF::TinyGLTF)
 
 file(GLOB ACCEL_SOURCES CONFIGURE_DEPENDS tracer/accel/*.cpp)
 add_library(octgi_accel STATIC ${ACCEL_SOURCES})

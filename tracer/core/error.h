@@ -2,6 +2,7 @@
 // Its message is always one line, "file:line: field: what is wrong", so a tool can print it and
 // exit non-zero; nothing in the hot paths throws.
 #pragma once
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -24,5 +25,10 @@ class InputError : public std::runtime_error {
     return s;
   }
 };
+
+// Input that loads but carries what the harness does not model: one line on stderr, the run goes on.
+inline void input_warning(const std::string& file, const std::string& what) {
+  std::fprintf(stderr, "warning: %s: %s\n", file.c_str(), what.c_str());
+}
 
 }  // namespace octgi

@@ -338,7 +338,8 @@ MeshData load_mesh(const std::string& path) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == "obj") return load_obj(path);
   if (ext == "ply") return load_ply(path);
-  throw InputError(path, 0, "file", "unknown mesh format '." + ext + "' (want .obj or .ply)");
+  if (ext == "gltf" || ext == "glb") return load_gltf(path);
+  throw InputError(path, 0, "file", "unknown mesh format '." + ext + "' (want .obj, .ply, .gltf or .glb)");
 }
 
 }  // namespace octgi

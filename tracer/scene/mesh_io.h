@@ -1,4 +1,5 @@
-// Mesh readers: Wavefront OBJ (+ MTL Kd/Ke) and PLY (ascii, binary little/big endian).
+// Mesh readers: Wavefront OBJ (+ MTL Kd/Ke), PLY (ascii, binary little/big endian) and glTF 2.0
+// (gltf_import.cpp, through tinygltf).
 // Polygons are fan-triangulated. Every error names the file, the line (or element) and the
 // field, and throws InputError; NaN or infinite coordinates and out-of-range indices are errors.
 // Cost: one pass over the file, O(size).
@@ -31,7 +32,8 @@ struct MeshData {
 
 MeshData load_obj(const std::string& path);
 MeshData load_ply(const std::string& path);
-// Dispatch on the extension (.obj, .ply); anything else is an InputError.
+MeshData load_gltf(const std::string& path);  // .gltf / .glb (gltf_import.cpp)
+// Dispatch on the extension (.obj, .ply, .gltf, .glb); anything else is an InputError.
 MeshData load_mesh(const std::string& path);
 std::map<std::string, MtlMaterial> load_mtl(const std::string& path);
 
