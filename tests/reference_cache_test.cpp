@@ -52,7 +52,7 @@ TEST(ReferenceCache, KeyFollowsWhatIsRenderedAndNothingElse) {
   EXPECT_EQ(k0, key_of(copy_cornell(base + "/c", "cornell.obj", "# The original", "# A comment, the original")));
   EXPECT_NE(k0, key_of(copy_cornell(base + "/d", "cornell.mtl", "Ke 17 12 4", "Ke 170 120 40")));  // brighter light
   EXPECT_NE(k0, key_of(copy_cornell(base + "/e", "cornell.mtl", "Kd 0.725 0.71 0.68", "Kd 0.5 0.71 0.68")));
-  EXPECT_NE(k0, key_of(copy_cornell(base + "/f", "cornell.toml", "fov = 39.3", "fov = 40")));
+  EXPECT_NE(k0, key_of(copy_cornell(base + "/f", "cornell.toml", "fov = 39.3077", "fov = 40")));
   Scene moved = load_scene(copy_cornell(base + "/g"));
   moved.triangles[3].v0.x += 1.0f;  // one vertex of the mesh
   EXPECT_NE(k0, reference_key(moved, ReferenceSpec{64, 64, 16, 1}));

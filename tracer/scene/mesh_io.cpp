@@ -1,4 +1,8 @@
-// OBJ, MTL and PLY readers; see mesh_io.h.
+// OBJ, MTL and PLY readers; see mesh_io.h. Our own code, kept by measurement: Debian's
+// tinyobjloader 2.0rc10 reads "v 0 1 abc", "nan", "inf" and a missing coordinate as 0 without an
+// error or warning (silent garbage no later check can see), and assimp 5.2 passes NaN and
+// infinity through and reports a malformed number as "vertex index out of range" with no line;
+// for PLY no Debian package but assimp reads it. This reader names file, line and field.
 #include "tracer/scene/mesh_io.h"
 
 #include <cstring>
