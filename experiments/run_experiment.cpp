@@ -412,7 +412,9 @@ int run(const Args& args) {
   s.reference_dir = cache_env && *cache_env ? std::string(cache_env)
                     : (!args.out.empty() || args.quick) ? (fs::path(s.out).parent_path() / "reference").string()
                                                         : s.root + "/results/reference";
+  const auto load_t0 = std::chrono::steady_clock::now();
   s.scene = load_scene(cfg.scene_path);
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_t0).count();
   if (cfg.render != RenderKind::none || !cfg.runs.empty()) s.scene.require_lights();
   s.width = cfg.width > 0 ? cfg.width : s.scene.camera.width;
   s.height = cfg.height > 0 ? cfg.height : s.scene.camera.height;
@@ -421,8 +423,9 @@ int run(const Args& args) {
   s.scene_name = fs::path(cfg.scene_path).stem().string();
   s.commit = source_commit();
   s.machine = machine_name();
-  std::fprintf(stderr, "%s: %zu triangles, %zu runs (shard %zu/%zu), %d threads, output %s\n", cfg.name.c_str(),
-               s.scene.triangles.size(), cfg.runs.size(), args.shard, args.shards, s.threads, s.out.c_str());
+  std::fprintf(stderr, "%s: %zu triangles (scene loaded in %.2f s), %zu runs (shard %zu/%zu), %d threads, output %s\n",
+               cfg.name.c_str(), s.scene.triangles.size(), load_s, cfg.runs.size(), args.shard, args.shards, s.threads,
+               s.out.c_str());
   // The config this folder's rows came from, overrides applied.
   write_text_atomic(s.out + "/config.toml", cfg.effective_toml);
 

@@ -7,7 +7,7 @@ import os
 import sys
 
 from octgi_results import (bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, detail,
-                           front_of_means, mean_ci)
+                           front_of_means, mean_ci, run_time)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
@@ -69,6 +69,42 @@ def speed_vs_error_rows(experiment, add, missing):
                     "kd-tree several times longer", f"{experiment}/runs.csv")
     else:
         missing("Time to comparable quality", "kd-tree several times longer", f"{experiment}/runs.csv")
+
+
+def scene_table():
+    """The scene x store table from results/scene_suite/SCENE/ (scripts/scene_suite): per store
+    configuration its time (trace + build + render) and image relMSE, each a mean with its 95%
+    interval over seeds, the leak (store_error.csv: the mean answer at points no light reaches,
+    over the reachable points' mean reference) and the peak resident memory."""
+    base = os.path.join(RES, "scene_suite")
+    if not os.path.isdir(base):
+        return []
+    lines = ["", "## Scene x store", "",
+             "`scripts/scene_suite` (config `experiments/configs/scene_suite.toml`); time = trace + build + render, "
+             "relMSE against the scene's path-traced reference; mean +- 95% interval over seeds. Leak: the store's mean "
+             "answer at surface points whose reference is exactly 0 (no light path reaches them: two_rooms' closet behind "
+             "its 2 mm wall), over the reachable points' mean reference; '-' where every point is reachable.", "",
+             "| scene | store | seeds | time s | relMSE | reference noise | leak (unreachable points) | peak RSS MiB | store MiB |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for scene in sorted(os.listdir(base)):
+        runs = rows(f"scene_suite/{scene}/runs.csv")
+        if not runs:
+            continue
+        split = {(r["store"], r["params"]): r for r in (rows(f"scene_suite/{scene}/store_error.csv") or []) if r["bin"] == "all"}
+        groups = {}
+        for r in runs:
+            groups.setdefault((r["store"], r["params"]), []).append(r)
+        for (store, params), rs in groups.items():
+            t, th = mean_ci([run_time(r) for r in rs])
+            e, eh = mean_ci([float(r["relmse"]) for r in rs if r.get("relmse")])
+            se = split.get((store, params), {})
+            unreachable = int(se.get("unreachable") or 0)
+            leak = f"{float(se['leak']):.3g} ({unreachable})" if unreachable else "-"
+            peak = [int(r["rss_peak_bytes"]) for r in rs if r.get("rss_peak_bytes")]
+            lines.append(f"| {scene} | {store} {params} | {len(rs)} | {f(t)} +- {f(th, 2)} | {f(e)} +- {f(eh, 2)} | "
+                         f"{f(float(rs[0]['reference_noise']), 2) if rs[0].get('reference_noise') else '-'} | {leak} | "
+                         f"{max(peak) / 2**20:.0f} | {int(rs[0]['memory_bytes']) / 2**20:.1f} |")
+    return lines
 
 
 def main():
@@ -261,7 +297,7 @@ def main():
             "Every figure below is computed by `scripts/tables.py` from the CSVs it names; none is typed in.",
             "Paper: Vostryakov 2006, Athlon XP 2500+. Ours: " +
             "; ".join(f"commit {c}, {m}, {t} threads" for c, m, t in sorted(stamp)) + ".", "",
-            "| claim | paper | ours | ratio | source |", "|---|---|---|---|---|"] + out + [""]
+            "| claim | paper | ours | ratio | source |", "|---|---|---|---|---|"] + out + scene_table() + [""]
     path = os.path.join(RES, "TABLES.md")
     with open(path + ".tmp", "w") as fh:
         fh.write("\n".join(text))

@@ -117,6 +117,23 @@ TEST(SceneInput, UnknownMaterialNamesTheUsemtlLine) {
   EXPECT_NE(load_error(s2).find("scene2.toml:8: mesh.material: unknown material 'ghost'"), std::string::npos);
 }
 
+TEST(SceneInput, MissingMtlIsAWarningWhenTheSceneFileDefinesItsMaterials) {
+  std::string dir = test::temp_dir();
+  test::write_file(dir, "m.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
+  // The scene file defines "red": the missing MTL does not matter, the scene loads.
+  std::string ok = test::write_file(dir, "ok.toml", std::string(kCamera) +
+                                                       "[[material]]\nname = \"red\"\nalbedo = [0.5, 0.1, 0.1]\n"
+                                                       "emission = [1.0, 1.0, 1.0]\n[[mesh]]\nfile = \"m.obj\"\n");
+  const Scene s = load_scene(ok);
+  ASSERT_EQ(s.triangles.size(), 1u);
+  EXPECT_FLOAT_EQ(s.material(0).albedo.r, 0.5f);
+  // Nothing defines it: an error at the usemtl line that names the missing MTL.
+  std::string bad = test::write_file(dir, "bad.toml", std::string(kCamera) + "[[mesh]]\nfile = \"m.obj\"\n");
+  const std::string m = load_error(bad);
+  EXPECT_NE(m.find("m.obj:5: usemtl: unknown material 'red'"), std::string::npos) << m;
+  EXPECT_NE(m.find("gone.mtl"), std::string::npos) << m;
+}
+
 TEST(SceneInput, UnknownKeyNamesTheKeyAndLine) {
   std::string dir = test::temp_dir();
   test::write_file(dir, "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");

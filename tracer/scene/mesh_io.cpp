@@ -6,6 +6,7 @@
 #include "tracer/scene/mesh_io.h"
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -102,6 +103,7 @@ std::map<std::string, MtlMaterial> load_mtl(const std::string& path) {
 MeshData load_obj(const std::string& path) {
   auto in = open_or_throw(path);
   MeshData mesh;
+  std::size_t dropped_attributes = 0, dropped_lines_points = 0;
   int group = -1;
   std::string text;
   long line = 0;
@@ -136,15 +138,26 @@ MeshData load_obj(const std::string& path) {
       std::string name;
       if (!(ss >> name)) throw InputError(path, line, "mtllib", "missing file name");
       mesh.mtl_file = dir_of(path) + name;
-      for (auto& [k, m] : load_mtl(mesh.mtl_file)) mesh.mtl[k] = m;
-    } else if (key == "vn" || key == "vt" || key == "vp" || key == "o" || key == "g" ||
-               key == "s" || key == "l" || key == "p") {
-      // Flat-shaded Lambertian: normals, texture coordinates and grouping are not needed.
+      // A missing MTL is not yet an error: the scene file may define every material it names
+      // (scene_file.cpp decides, and says which).
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(mesh.mtl_file, ec)) mesh.missing_mtl.push_back(mesh.mtl_file);
+      else
+        for (auto& [k, m] : load_mtl(mesh.mtl_file)) mesh.mtl[k] = m;
+    } else if (key == "vn" || key == "vt" || key == "vp") {
+      ++dropped_attributes;  // flat-shaded Lambertian: normals and texture coordinates are not needed
+    } else if (key == "l" || key == "p") {
+      ++dropped_lines_points;
+    } else if (key == "o" || key == "g" || key == "s") {
+      // Object and smoothing groups: no meaning for flat Lambertian triangles.
     } else {
       throw InputError(path, line, key, "unknown OBJ statement");
     }
   }
   if (mesh.triangles.empty()) throw InputError(path, 0, "f", "mesh has no faces");
+  if (dropped_attributes || dropped_lines_points)
+    input_warning(path, "not modelled, dropped: " + std::to_string(dropped_attributes) + " normals/texture coordinates, " +
+                            std::to_string(dropped_lines_points) + " lines/points");
   return mesh;
 }
 

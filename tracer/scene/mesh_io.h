@@ -28,6 +28,7 @@ struct MeshData {
   std::vector<long> group_line;              // line of the first usemtl of each name
   std::map<std::string, MtlMaterial> mtl;    // materials from mtllib files
   std::string mtl_file;                      // last mtllib path, for messages
+  std::vector<std::string> missing_mtl;      // mtllib files that do not exist
 };
 
 MeshData load_obj(const std::string& path);

@@ -3,6 +3,7 @@
 // every value is checked where it is read (tracer/scene/toml_input.h). O(triangles).
 #include <map>
 
+#include "tracer/core/error.h"
 #include "tracer/scene/mesh_io.h"
 #include "tracer/scene/scene.h"
 #include "tracer/scene/toml_input.h"
@@ -102,9 +103,13 @@ std::vector<std::uint32_t> resolve_groups(const MeshData& mesh, const std::strin
       group_to_mat[g] = by_name[name];
       scene.materials.push_back(Material{name, mt->second.kd, mt->second.ke});
     } else {
-      throw InputError(mesh_path, mesh.group_line[g], "usemtl", "unknown material '" + name + "'");
+      throw InputError(mesh_path, mesh.group_line[g], "usemtl",
+                       "unknown material '" + name + "'" +
+                           (mesh.missing_mtl.empty() ? "" : " (its mtllib '" + mesh.missing_mtl.front() + "' is missing)"));
     }
   }
+  if (!mesh.missing_mtl.empty())
+    input_warning(mesh_path, "mtllib '" + mesh.missing_mtl.front() + "' is missing; the scene file defines every material the mesh uses");
   return group_to_mat;
 }
 
@@ -136,6 +141,8 @@ void add_mesh(const TomlInput& in, const toml::node& n, const std::string& dir, 
     override_mat = it->second;
   }
   if (t->get("emission")) in.fail(*t->get("emission"), "mesh.emission", "set emission on a [[material]] instead");
+  if (override_mat != kNoPrim && !mesh.missing_mtl.empty())
+    input_warning(full, "mtllib '" + mesh.missing_mtl.front() + "' is missing; mesh.material gives the mesh its material");
   const std::vector<std::uint32_t> group_to_mat =
       override_mat == kNoPrim ? resolve_groups(mesh, full, scene, by_name) : std::vector<std::uint32_t>{};
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
