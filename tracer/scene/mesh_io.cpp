@@ -295,6 +295,20 @@ MeshData load_ply(const std::string& path) {
 
   MeshData mesh;
   PlyReader reader(in, format, path);
+  // What the file has and we do not model, for one warning line.
+  std::string dropped;
+  for (const PlyElement& e : elements) {
+    std::string props;
+    for (const auto& pr : e.props)
+      if ((e.name == "vertex" && !(pr.name == "x" || pr.name == "y" || pr.name == "z")) ||
+          (e.name == "face" && !(pr.name == "vertex_indices" || pr.name == "vertex_index")))
+        props += (props.empty() ? "" : " ") + pr.name;
+    if (e.name != "vertex" && e.name != "face")
+      dropped += (dropped.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name + " elements";
+    else if (!props.empty())
+      dropped += (dropped.empty() ? "" : ", ") + e.name + " properties (" + props + ") of " + std::to_string(e.count);
+  }
+  if (!dropped.empty()) input_warning(path, "not modelled, dropped: " + dropped);
   for (const PlyElement& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     int xyz[3] = {-1, -1, -1};
