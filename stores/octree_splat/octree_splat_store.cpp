@@ -18,6 +18,8 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   params_ = params;
   threads_ = ctx.thread_count();
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
+  use_hash_ = params.index == "hash";
+  if (use_hash_) hash_.build(octree_);
   const std::size_t n = octree_.voxel_count();
   cells_.assign(n, Cell{});
   finished_ = false;
@@ -286,9 +288,34 @@ BuildStats OctreeSplatStore::finish() {
 // next query at once (Kocberber et al. 2015, "asynchronous memory access chaining"). Unlike 16
 // queries in lock step, the pipeline never drains between groups, so about kSlots misses stay
 // in flight.
+// index = hash: all slot reads of a chunk issued before the first is used, then all voxel-list
+// reads: two rounds of independent misses per chunk.
+void OctreeSplatStore::hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
+  constexpr std::size_t kChunk = 32;
+  std::uint64_t key[kChunk];
+  std::uint32_t entry[kChunk];
+  for (std::size_t b = 0; b < n; b += kChunk) {
+    const std::size_t m = std::min(kChunk, n - b);
+    for (std::size_t i = 0; i < m; ++i) {
+      std::uint32_t c[3];
+      key[i] = octree_.cell_of(q[b + i].position, c) ? LeafHash::key_of(c) : 0;
+      if (key[i]) __builtin_prefetch(hash_.home_slot(key[i]));
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      entry[i] = key[i] ? hash_.probe(key[i]) : 0;
+      if (entry[i]) __builtin_prefetch(&cells_[VoxelOctree::first_voxel(entry[i])]);
+    }
+    for (std::size_t i = 0; i < m; ++i) out[b + i] = lookup(entry[i], q[b + i].normal);
+  }
+}
+
 void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
   if (n == 1) {  // nothing to overlap with (direct visualization): the plain descent
     out[0] = irradiance(q[0].position, q[0].normal);
+    return;
+  }
+  if (use_hash_) {
+    hash_batch(q, out, n);
     return;
   }
   constexpr int kSlots = 32;

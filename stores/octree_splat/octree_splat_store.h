@@ -13,13 +13,18 @@
 // order): bit-identical for any thread count. Accumulation in double, stored as float.
 // Photon groups (consecutive photons in one cell 2^g leaves wide, g from a cost model) share one
 // list of candidate voxels.
+// index = "hash" (not the paper's) finds the leaf through a hash of leaf Morton codes
+// (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
+// no faster on coherent gather queries (see there), so the descent stays the default.
 // Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
-// one table read + D - T block reads; memory 24 B per voxel + 4 B per node.
+// one table read + D - T block reads (hash: one slot read); memory 24 B per voxel + 4 B per node
+// (+ 32-64 B per leaf with the hash).
 #pragma once
 #include <array>
 #include <string>
 
 #include "stores/irradiance_store.h"
+#include "stores/common/leaf_hash.h"
 #include "stores/common/voxel_octree.h"
 
 namespace octgi {
@@ -31,6 +36,7 @@ struct OctreeSplatParams {
   bool two_sided = false;
   float query_cos = 0.7f;
   bool sort_photons = true;
+  std::string index = "octree";
 
   template <class V>
   void visit(V& v) {
@@ -43,6 +49,8 @@ struct OctreeSplatParams {
     v("query_cos", query_cos, "the paper's normal test at query time: minimum dot(voxel normal, query normal)",
       Range{-1, 1});
     v("sort_photons", sort_photons, "splat in Morton order (cache locality; the same sums)");
+    v("index", index, "how a query finds its leaf: the octree's descent (the paper's) or a hash of leaf codes "
+      "(one dependent miss; the same answers)", OneOf{{"octree", "hash"}});
   }
 };
 
@@ -50,10 +58,13 @@ class OctreeSplatStore {
  public:
   using Params = OctreeSplatParams;
   static constexpr std::string_view name = "octree_splat";
-  static std::string engine(const Params& p) { return "depth" + std::to_string(p.depth); }
+  static std::string engine(const Params& p) {
+    return "depth" + std::to_string(p.depth) + (p.index == "hash" ? "_hash" : "");
+  }
   static std::vector<Params> bench_variants() {
-    std::vector<Params> out(2);
-    out[1].depth = 10;
+    std::vector<Params> out(4);
+    out[1].depth = out[3].depth = 10;
+    out[2].index = out[3].index = "hash";
     return out;
   }
 
@@ -66,12 +77,15 @@ class OctreeSplatStore {
   void add_photons(const PhotonList& batch);
   BuildStats finish();
 
-  Rgb irradiance(const vec3& x, const vec3& n) const { return lookup(octree_.leaf_entry(x), n); }
+  Rgb irradiance(const vec3& x, const vec3& n) const {
+    return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
+  }
   // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
   // the next query when it finishes: about 32 independent cache misses in flight instead of one.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
-    return octree_.node_count() * 4 + (finished_ ? cells_.size() * sizeof(Cell) : 0);
+    return octree_.node_count() * 4 + (finished_ ? cells_.size() * sizeof(Cell) : 0) +
+           (use_hash_ ? hash_.memory_bytes() : 0);
   }
   const VoxelOctree& octree() const { return octree_; }
   float filter_radius() const { return h_; }
@@ -98,6 +112,7 @@ class OctreeSplatStore {
     float h2_loose;
   };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
+  void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   int group_shift(std::size_t photons) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
                            int group, const SplatKernel& kernel, SplatCandidates& cand, std::uint8_t* reached);
@@ -114,6 +129,8 @@ class OctreeSplatStore {
 
   Params params_;
   VoxelOctree octree_;
+  LeafHash hash_;  // index = hash
+  bool use_hash_ = false;
   VoxelizeStats vox_stats_;
   // One array serves both phases: while splatting a cell is the voxel's irradiance sum in
   // double; finish() turns each, in place, into the query-time voxel (normal, irradiance), the
