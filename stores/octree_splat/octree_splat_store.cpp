@@ -42,16 +42,71 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   region_level_ = threads_ > 1 ? std::min(octree_.depth(), 3) : 0;
   splat_s_ = 0;
   photons_ = splats_ = lost_ = 0;
+  pending_.clear();
+  pilot_h_.clear();
   prepare_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return vox_stats_;
 }
 
 void OctreeSplatStore::add_photons(const PhotonList& batch) {
+  if (params_.filter == "adaptive") {  // the widths need the whole map's density: splat at finish
+    pending_.insert(pending_.end(), batch.begin(), batch.end());
+    return;
+  }
+  splat_batch(batch, nullptr);
+}
+
+// The adaptive filter's pilot (not the paper's): photons and voxels counted per pilot cell
+// (16 leaves wide, or the whole cube below depth 5); the density there is photons / (voxels x
+// voxel side^2), and h = sqrt(k / (pi density)) is the radius of a disk holding k photons, as
+// k-NN's would, clamped to [1 voxel side, 2 pilot cells]. Each photon splats with its cell's h
+// (a sample-point estimate: every photon's kernel still integrates to its power).
+std::size_t OctreeSplatStore::pilot_cell(const vec3& p) const {
+  std::uint32_t c[3] = {0, 0, 0};
+  octree_.cell_of(p, c);
+  const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_);
+  return ((c[2] >> pilot_shift_) * side + (c[1] >> pilot_shift_)) * side + (c[0] >> pilot_shift_);
+}
+
+std::vector<float> OctreeSplatStore::adaptive_widths(const PhotonList& photons) {
+  pilot_shift_ = std::min(4, octree_.depth());
+  const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_), cells = side * side * side;
+  std::vector<double> voxels(cells, 0.0), count(cells, 0.0);
+  const std::uint32_t top = (1u << octree_.depth()) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
+  octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t, std::uint32_t n, const std::uint32_t* c) {
+    voxels[((c[2] >> pilot_shift_) * side + (c[1] >> pilot_shift_)) * side + (c[0] >> pilot_shift_)] += n;
+  });
+  for (const Photon& p : photons) count[pilot_cell(p.position)] += 1.0;
+  const double s = octree_.voxel_side(), h_min = s, h_max = 2.0 * s * std::ldexp(1.0, pilot_shift_);
+  pilot_h_.assign(cells, static_cast<float>(h_max));
+  for (std::size_t i = 0; i < cells; ++i)
+    if (count[i] > 0 && voxels[i] > 0)
+      pilot_h_[i] = static_cast<float>(std::clamp(std::sqrt(params_.adaptive_k * voxels[i] * s * s / (kPi * count[i])), h_min, h_max));
+  std::vector<float> widths(photons.size());
+  for (std::size_t i = 0; i < photons.size(); ++i) widths[i] = pilot_h_[pilot_cell(photons[i].position)];
+  if (!widths.empty()) {  // the median width drives the grouping cost model
+    std::vector<float> sorted = widths;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    h_ = sorted[sorted.size() / 2];
+  }
+  return widths;
+}
+
+float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
+  if (pilot_h_.empty()) return h_;
+  std::uint32_t c[3];
+  return octree_.cell_of(x, c) ? pilot_h_[pilot_cell(x)] : h_;
+}
+
+void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<float>* widths) {
   auto t0 = std::chrono::steady_clock::now();
-  // The splat reads only position, incident direction and power: copy those, 36 bytes a photon.
+  // The splat reads only position, incident direction, power and kernel radius: 40 bytes a photon.
   big_vector<SplatPhoton>& sorted = splat_scratch_;
   sorted.resize(batch.size());
-  auto copy = [&](std::size_t to, const Photon& p) { sorted[to] = SplatPhoton{p.position, p.incident, p.power}; };
+  const Photon* base = batch.data();
+  auto copy = [&](std::size_t to, const Photon& p) {
+    sorted[to] = SplatPhoton{p.position, p.incident, p.power, widths ? (*widths)[static_cast<std::size_t>(&p - base)] : h_};
+  };
   if (params_.sort_photons) {
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
     const int bits = 3 * octree_.depth();
@@ -135,9 +190,11 @@ int OctreeSplatStore::group_shift(std::size_t photons) const {
 // range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
 // voxels reached.
 std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
-                                        const SplatKernel& kernel, SplatCandidates& c) {
-  const double inv_h2 = kernel.inv_h2, norm = kernel.norm;
-  const float h2_loose = kernel.h2_loose;
+                                        SplatCandidates& c) {
+  // The biweight of the paper's 3.3 for this photon's h: 1/h^2, 3/(pi h^2), and a loose float
+  // h^2 for the vectorizable first test (the exact double test decides).
+  const double h = p.h, inv_h2 = 1.0 / (h * h), norm = 3.0 / (kPi * h * h);
+  const float h2_loose = p.h * p.h * (1.0f + 1e-5f);
   const std::size_t m = c.size();
   const float* __restrict px = c.px.data();
   const float* __restrict py = c.py.data();
@@ -182,8 +239,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
 // The photons listed under region r (cells at region_level_, index (z * side + y) * side + x),
 // group by group; only voxels inside the region are written. Returns the splats made.
 std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count,
-                                           std::size_t r, int group, const SplatKernel& kernel, SplatCandidates& cand,
-                                           std::uint8_t* reached) {
+                                           std::size_t r, int group, SplatCandidates& cand, std::uint8_t* reached) {
   const int rshift = octree_.depth() - region_level_;
   const std::uint32_t rside = 1u << region_level_;
   const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
@@ -207,7 +263,7 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
       if (ge > g && ((c[0] ^ gcell[0]) | (c[1] ^ gcell[1]) | (c[2] ^ gcell[2])) >> group) break;
       // A member's filter box meets the cube (it was assigned a region), so range_of holds.
       std::array<std::uint32_t, 6>& lh = cand.ranges.emplace_back();
-      octree_.range_of(p.position, h_, lh.data(), lh.data() + 3);
+      octree_.range_of(p.position, p.h, lh.data(), lh.data() + 3);
       for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lh[a]), uhi[a] = std::max(uhi[a], lh[3 + a]);
     }
     for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
@@ -219,7 +275,7 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
       });
     for (std::size_t i = 0; g < ge; ++g, ++i) {
       const std::uint32_t* lh = cand.ranges[i].data();
-      const std::size_t accepted = splat_one(photons[members[g]], lh, lh + 3, kernel, cand);
+      const std::size_t accepted = splat_one(photons[members[g]], lh, lh + 3, cand);
       splats += accepted;
       if (accepted > 0) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
     }
@@ -235,16 +291,12 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   const std::size_t regions = static_cast<std::size_t>(rside) * rside * rside;
   const RegionLists lists = list_by_region(n, regions, [&](std::size_t i, auto&& f) {
     std::uint32_t lo[3], hi[3];
-    if (!octree_.range_of(photons[i].position, h_, lo, hi)) return;
+    if (!octree_.range_of(photons[i].position, photons[i].h, lo, hi)) return;
     for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
       for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
         for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);
   });
   const int group = group_shift(n);
-  // The kernel's constants, once per batch. A loose float radius test first (vectorizable);
-  // the exact double test decides.
-  const SplatKernel kernel{1.0 / (static_cast<double>(h_) * h_), 3.0 / (kPi * static_cast<double>(h_) * h_),
-                           h_ * h_ * (1.0f + 1e-5f)};
   std::vector<std::size_t> splat_count(regions, 0);
   big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
   parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
@@ -252,7 +304,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
     for (std::size_t r = rb; r < re; ++r)
       if (!lists.empty(r))
         splat_count[r] = splat_region(photons, lists.members.data() + lists.start[r], lists.start[r + 1] - lists.start[r],
-                                      r, group, kernel, cand, reached.data());
+                                      r, group, cand, reached.data());
   });
   for (std::size_t r = 0; r < regions; ++r) splats_ += splat_count[r];
   for (std::uint8_t r : reached) lost_ += r == 0;
@@ -260,6 +312,13 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
 }
 
 BuildStats OctreeSplatStore::finish() {
+  if (!pending_.empty()) {
+    const auto tp = std::chrono::steady_clock::now();
+    const std::vector<float> widths = adaptive_widths(pending_);
+    splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    splat_batch(pending_, &widths);
+    PhotonList().swap(pending_);
+  }
   auto t0 = std::chrono::steady_clock::now();
   const vec3* normals = octree_.normals().data();
   for (std::size_t i = 0; i < cells_.size(); ++i) {

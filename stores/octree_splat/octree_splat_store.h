@@ -13,6 +13,10 @@
 // order): bit-identical for any thread count. Accumulation in double, stored as float.
 // Photon groups (consecutive photons in one cell 2^g leaves wide, g from a cost model) share one
 // list of candidate voxels.
+// filter = "adaptive" (not the paper's): each photon's h from a pilot count of the photon density
+// in its 16-leaf cell, so a kernel holds about adaptive_k photons as k-NN's disk does (furnace,
+// depth 9, 400k photons emitted: mean |error| 15.3% against kd_knn's 15.2%, the fixed filter's 57%).
+// The pilot needs the whole map, so with it the stream pipeline holds its photons until finish.
 // index = "hash" (not the paper's) finds the leaf through a hash of leaf Morton codes
 // (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
 // no faster on coherent gather queries (see there), so the descent stays the default.
@@ -37,6 +41,8 @@ struct OctreeSplatParams {
   float query_cos = 0.7f;
   bool sort_photons = true;
   std::string index = "octree";
+  std::string filter = "fixed";
+  int adaptive_k = 50;
 
   template <class V>
   void visit(V& v) {
@@ -51,6 +57,9 @@ struct OctreeSplatParams {
     v("sort_photons", sort_photons, "splat in Morton order (cache locality; the same sums)");
     v("index", index, "how a query finds its leaf: the octree's descent (the paper's) or a hash of leaf codes "
       "(one dependent miss; the same answers)", OneOf{{"octree", "hash"}});
+    v("filter", filter, "kernel width: fixed (filter_width, the paper's) or adaptive (from a pilot count of the "
+      "photon density, so a kernel holds about adaptive_k photons)", OneOf{{"fixed", "adaptive"}});
+    v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
   }
 };
 
@@ -85,11 +94,12 @@ class OctreeSplatStore {
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
     return octree_.node_count() * 4 + (finished_ ? cells_.size() * sizeof(Cell) : 0) +
-           (use_hash_ ? hash_.memory_bytes() : 0);
+           (use_hash_ ? hash_.memory_bytes() : 0) + pilot_h_.size() * sizeof(float);
   }
   const VoxelOctree& octree() const { return octree_; }
   float filter_radius() const { return h_; }
-  float kernel_radius_at(const vec3&) const { return h_; }  // the splat kernel's h, everywhere
+  // The splat kernel's h at x: filter_width's everywhere, or the adaptive width of x's pilot cell.
+  float kernel_radius_at(const vec3& x) const;
   // Irradiance of voxel i (leaf order), its normal and its surface point; for tests.
   Rgb voxel_irradiance(std::size_t i) const { return cells_[i].voxel.irradiance; }
   std::size_t voxel_count() const { return finished_ ? cells_.size() : 0; }
@@ -105,19 +115,18 @@ class OctreeSplatStore {
   struct SplatPhoton {
     vec3 position, incident;
     Rgb power;
+    float h;  // this photon's kernel radius
   };
   struct SplatCandidates;
-  struct SplatKernel {  // the biweight of the paper's 3.3 for this h: 1/h^2, 3/(pi h^2), a loose h^2
-    double inv_h2, norm;
-    float h2_loose;
-  };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
+  void splat_batch(const PhotonList& batch, const std::vector<float>* widths);
+  std::vector<float> adaptive_widths(const PhotonList& photons);
+  std::size_t pilot_cell(const vec3& p) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   int group_shift(std::size_t photons) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
-                           int group, const SplatKernel& kernel, SplatCandidates& cand, std::uint8_t* reached);
-  std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
-                        const SplatKernel& kernel, SplatCandidates& c);
+                           int group, SplatCandidates& cand, std::uint8_t* reached);
+  std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c);
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
@@ -146,6 +155,9 @@ class OctreeSplatStore {
   // Kernel distance targets when they are the cell centres (else the octree's surface points).
   big_vector<vec3> center_points_;
   big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
+  PhotonList pending_;                      // filter = adaptive: photons held until the pilot count
+  std::vector<float> pilot_h_;              // filter = adaptive: kernel radius per pilot cell
+  int pilot_shift_ = 0;                     // pilot cells are 2^pilot_shift_ leaves wide
   float h_ = 1.0f, query_cos_ = 0.7f;
   double splat_s_ = 0, prepare_s_ = 0;
   std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
