@@ -269,14 +269,18 @@ def main():
         for row in near:
             first.setdefault(row[0], row)
         if "octree_splat" in first and "kd_knn" in first:
-            (_, _, ob, oh, _), (_, _, kb, kh, _) = first["octree_splat"], first["kd_knn"]
-            verdict = compare_intervals((ob - oh, ob + oh), (kb - kh, kb + kh))
+            (_, kp, kb, kh, _) = first["kd_knn"]
+            verdicts = []
+            for store, params, ob, oh, _ in near:
+                if store != "octree_splat":
+                    continue
+                v = compare_intervals((ob - oh, ob + oh), (kb - kh, kb + kh))
+                verdicts.append(f"{params}: " + ("octree smaller" if v == "a faster" else
+                                                 "octree larger" if v == "b faster" else "not resolved"))
             add("Boundary bias^2 within one kernel radius of edges/contacts (95% intervals)",
                 "boundary bias harder to fight for the octree",
                 "; ".join(f"{s} {p} ({n} pts): {f(b)} +- {f(h, 2)}" for s, p, b, h, n in near),
-                f"octree_splat {first['octree_splat'][1]} vs kd_knn {first['kd_knn'][1]}: " + ("octree smaller" if verdict == "a faster" else
-                                               "octree larger" if verdict == "b faster" else "not resolved"),
-                "hard_cases/store_error.csv")
+                f"octree_splat vs kd_knn {kp}: " + "; ".join(verdicts), "hard_cases/store_error.csv")
     else:
         missing("Store error by distance to edges, over photon seeds", "boundary bias harder to fight for the octree",
                 "hard_cases/store_error.csv")
