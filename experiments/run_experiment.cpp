@@ -18,7 +18,7 @@
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/reference_cache.h"
 #include "experiments/lib/store_error.h"
-#include "experiments/lib/store_error_seeds.h"
+#include "experiments/lib/seed_table.h"
 #include "experiments/render/gather.h"
 #include "experiments/render/path_tracer.h"
 #include "tracer/core/atomic_file.h"
@@ -77,15 +77,6 @@ Image downscale(const Image& img, int f) {
   return out;
 }
 
-// store_error.csv (results/README.md): per store configuration over its photon seeds, one row
-// per distance bin ("all" first), the store error at the reference points split into bias^2,
-// variance and the reference's noise (experiments/lib/store_error_seeds.h).
-const std::vector<std::string> kSeedColumns = {
-    "experiment", "scene", "store", "engine", "params", "pipeline", "photons_emitted", "seeds", "seed_list", "threads",
-    "commit", "machine", "config", "points_at", "reference_samples", "quick", "bin", "points", "unreachable", "leak",
-    "relmse", "relmse_ci95", "relmse_trimmed", "bias2", "bias2_ci95", "variance", "variance_ci95", "reference_noise",
-    "reference_noise_ci95", "bias", "bias_ci95"};
-
 // The CSV's columns: the fixed schema (results/README.md), then param_<name> for every
 // parameter of every registered store (empty where the row's store has no such parameter).
 std::vector<std::string> with_param_columns(std::vector<std::string> c) {
@@ -127,14 +118,7 @@ struct Session {
   int radius_k = 0;
   PhotonList photons;
   PhotonStats photon_stats;
-  // Store error over seeds, per store configuration (every run column but the seed), in the
-  // order first run.
-  struct SeedGroup {
-    SeedDecomposition split;
-    std::map<std::string, std::string> row;  // the configuration's columns
-    std::string seeds;
-  };
-  std::vector<std::pair<std::string, SeedGroup>> seed_groups;
+  std::unique_ptr<SeedErrorTable> seed_table;  // store_error.csv, with [store_error]
 };
 
 // Adds one run's estimates to its configuration's seed split and rewrites store_error.csv.
@@ -143,41 +127,12 @@ void add_seed_estimates(Session& s, const ExpandedRun& run, const std::map<std::
   const std::string key = run.store + "|" + run.params_text + "|" + run.pipeline + "|" + std::to_string(run.emitted) +
                           "|" + std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" +
                           std::to_string(run.repeat);
-  auto it = std::find_if(s.seed_groups.begin(), s.seed_groups.end(), [&](const auto& g) { return g.first == key; });
-  if (it == s.seed_groups.end()) {
-    const float reach = kEdgeProbeReach * glm::length(s.scene.bounds.extent());
-    s.seed_groups.emplace_back(key, Session::SeedGroup{SeedDecomposition(s.ref_points, reach), {}, ""});
-    it = s.seed_groups.end() - 1;
-    for (const auto& c : with_param_columns(kSeedColumns))
-      if (row.count(c)) it->second.row[c] = row.at(c);
-  }
-  Session::SeedGroup& g = it->second;
-  g.split.add(est);
-  g.seeds += (g.seeds.empty() ? "" : ";") + std::to_string(run.seed);
-  CsvTable table(with_param_columns(kSeedColumns));
-  for (const auto& [k, group] : s.seed_groups) {
-    for (int bin = -1; bin < kDistanceBins; ++bin) {
-      const SeedErrorSplit e = group.split.split(bin);
-      auto out = group.row;
-      out["seeds"] = std::to_string(e.seeds);
-      out["seed_list"] = group.seeds;
-      out["points_at"] = s.cfg.store_error_at;
-      out["reference_samples"] = std::to_string(s.cfg.store_error_samples);
-      out["bin"] = bin < 0 ? "all" : kDistanceBinNames[bin];
-      out["points"] = std::to_string(e.points);
-      out["unreachable"] = std::to_string(group.split.unreachable());
-      out["leak"] = fmt(group.split.leak());
-      const std::pair<const char*, ErrorTerm> terms[] = {{"relmse", e.relmse}, {"bias2", e.bias2}, {"variance", e.variance},
-                                                         {"reference_noise", e.reference}, {"bias", e.bias}};
-      for (const auto& [name, t] : terms) {
-        out[name] = e.points ? fmt(t.mean) : "";
-        out[std::string(name) + "_ci95"] = e.points > 1 ? fmt(t.ci95) : "";
-      }
-      out["relmse_trimmed"] = e.points ? fmt(e.relmse_trimmed) : "";
-      table.add(out);
-    }
-  }
-  table.write(s.out + "/store_error.csv");
+  if (!s.seed_table)
+    s.seed_table = std::make_unique<SeedErrorTable>(s.ref_points, kEdgeProbeReach * glm::length(s.scene.bounds.extent()),
+                                                    with_param_columns(SeedErrorTable::fixed_columns()),
+                                                    s.cfg.store_error_at, s.cfg.store_error_samples);
+  s.seed_table->add(key, run.seed, row, est);
+  s.seed_table->write(s.out + "/store_error.csv");
 }
 
 // The path-traced reference (experiments/lib/reference_cache.h), at the render size divided
