@@ -37,6 +37,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   const float width = params.filter_width > 0 ? params.filter_width : 2.0f * octree_.voxel_side();
   h_ = 0.5f * (width + octree_.voxel_side());
   query_cos_ = params.query_cos;
+  plane_tol2_ = params.crease == "plane" ? 0.25f * octree_.voxel_side() * octree_.voxel_side() : kInf;
   // Up to 512 regions to share among threads; one thread needs none. Each voxel still receives
   // its photons in photon order, so the sums are bit-identical for any region count.
   region_level_ = threads_ > 1 ? std::min(octree_.depth(), 3) : 0;
@@ -209,12 +210,14 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
   const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
   const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
+  const float tol2 = plane_tol2_;
   for (std::size_t j = 0; j < m; ++j) {
     const float dx = px[j] - ox, dy = py[j] - oy, dz = pz[j] - oz;
     const float d2 = (dx * dx + dy * dy) + dz * dz;
     const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
+    const float plane = (nx[j] * dx + ny[j] * dy) + nz[j] * dz;  // the photon's distance to the voxel's plane
     const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
-    out[j] = (facing > 0.0f) & inside & (d2 < h2_loose) ? d2 : -1.0f;
+    out[j] = (facing > 0.0f) & inside & (d2 < h2_loose) & (plane * plane < tol2) ? d2 : -1.0f;
   }
   // Compact the accepted candidates without a branch, then splat them: the accept test's
   // outcome is data-dependent and would mispredict about once per candidate.

@@ -17,6 +17,10 @@
 // in its 16-leaf cell, so a kernel holds about adaptive_k photons as k-NN's disk does (furnace,
 // depth 9, 400k photons emitted: mean |error| 15.3% against kd_knn's 15.2%, the fixed filter's 57%).
 // The pilot needs the whole map, so with it the stream pipeline holds its photons until finish.
+// crease = "plane" (not the paper's): a photon reaches a voxel only if it lies within half a
+// voxel side of the voxel's plane, so of the top face's photons only those within half a voxel
+// of the shared edge still light the front face (tests/octree_crease_test.cpp: the leak 1.5
+// voxels below the edge 62% lower, the top face unchanged).
 // index = "hash" (not the paper's) finds the leaf through a hash of leaf Morton codes
 // (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
 // no faster on coherent gather queries (see there), so the descent stays the default.
@@ -43,6 +47,7 @@ struct OctreeSplatParams {
   std::string index = "octree";
   std::string filter = "fixed";
   int adaptive_k = 50;
+  std::string crease = "off";
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +65,12 @@ struct OctreeSplatParams {
     v("filter", filter, "kernel width: fixed (filter_width, the paper's) or adaptive (from a pilot count of the "
       "photon density, so a kernel holds about adaptive_k photons)", OneOf{{"fixed", "adaptive"}});
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
+    v("crease", crease, "off (the paper's) or plane: a photon reaches a voxel only within half a voxel side of "
+      "the voxel's plane, so one face's photons do not light the other face of a crease", OneOf{{"off", "plane"}});
+  }
+  void check() const {
+    if (crease == "plane" && distance != "surface")
+      throw ParamError("crease", 0, "parameter 'crease' = plane needs distance = surface (the voxel's plane point)");
   }
 };
 
@@ -159,6 +170,7 @@ class OctreeSplatStore {
   std::vector<float> pilot_h_;              // filter = adaptive: kernel radius per pilot cell
   int pilot_shift_ = 0;                     // pilot cells are 2^pilot_shift_ leaves wide
   float h_ = 1.0f, query_cos_ = 0.7f;
+  float plane_tol2_ = kInf;  // crease = plane: (half a voxel side)^2, else no plane test
   double splat_s_ = 0, prepare_s_ = 0;
   std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
   int threads_ = 1;
