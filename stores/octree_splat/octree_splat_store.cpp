@@ -62,11 +62,15 @@ void OctreeSplatStore::add_photons(const PhotonList& batch) {
 // voxel side^2), and h = sqrt(k / (pi density)) is the radius of a disk holding k photons, as
 // k-NN's would, clamped to [1 voxel side, 2 pilot cells]. Each photon splats with its cell's h
 // (a sample-point estimate: every photon's kernel still integrates to its power).
+std::size_t OctreeSplatStore::pilot_cell(const std::uint32_t c[3]) const {
+  const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_);
+  return ((c[2] >> pilot_shift_) * side + (c[1] >> pilot_shift_)) * side + (c[0] >> pilot_shift_);
+}
+
 std::size_t OctreeSplatStore::pilot_cell(const vec3& p) const {
   std::uint32_t c[3] = {0, 0, 0};
   octree_.cell_of(p, c);
-  const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_);
-  return ((c[2] >> pilot_shift_) * side + (c[1] >> pilot_shift_)) * side + (c[0] >> pilot_shift_);
+  return pilot_cell(c);
 }
 
 std::vector<float> OctreeSplatStore::adaptive_widths(const PhotonList& photons) {
@@ -74,9 +78,7 @@ std::vector<float> OctreeSplatStore::adaptive_widths(const PhotonList& photons) 
   const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_), cells = side * side * side;
   std::vector<double> voxels(cells, 0.0), count(cells, 0.0);
   const std::uint32_t top = (1u << octree_.depth()) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
-  octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t, std::uint32_t n, const std::uint32_t* c) {
-    voxels[((c[2] >> pilot_shift_) * side + (c[1] >> pilot_shift_)) * side + (c[0] >> pilot_shift_)] += n;
-  });
+  octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t, std::uint32_t n, const std::uint32_t* c) { voxels[pilot_cell(c)] += n; });
   for (const Photon& p : photons) count[pilot_cell(p.position)] += 1.0;
   const double s = octree_.voxel_side(), h_min = s, h_max = 2.0 * s * std::ldexp(1.0, pilot_shift_);
   pilot_h_.assign(cells, static_cast<float>(h_max));
@@ -96,7 +98,7 @@ std::vector<float> OctreeSplatStore::adaptive_widths(const PhotonList& photons) 
 float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
   if (pilot_h_.empty()) return h_;
   std::uint32_t c[3];
-  return octree_.cell_of(x, c) ? pilot_h_[pilot_cell(x)] : h_;
+  return octree_.cell_of(x, c) ? pilot_h_[pilot_cell(c)] : h_;
 }
 
 void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<float>* widths) {
@@ -104,9 +106,9 @@ void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<fl
   // The splat reads only position, incident direction, power and kernel radius: 40 bytes a photon.
   big_vector<SplatPhoton>& sorted = splat_scratch_;
   sorted.resize(batch.size());
-  const Photon* base = batch.data();
-  auto copy = [&](std::size_t to, const Photon& p) {
-    sorted[to] = SplatPhoton{p.position, p.incident, p.power, widths ? (*widths)[static_cast<std::size_t>(&p - base)] : h_};
+  auto copy = [&](std::size_t to, std::size_t from) {
+    const Photon& p = batch[from];
+    sorted[to] = SplatPhoton{p.position, p.incident, p.power, widths ? (*widths)[from] : h_};
   };
   if (params_.sort_photons) {
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
@@ -124,16 +126,16 @@ void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<fl
       constexpr std::size_t kAhead = 16;
       for (std::size_t i = 0; i < keys.size(); ++i) {
         if (i + kAhead < keys.size()) __builtin_prefetch(&batch[keys[i + kAhead] & 0xffffffffu]);
-        copy(i, batch[keys[i] & 0xffffffffu]);
+        copy(i, keys[i] & 0xffffffffu);
       }
     } else {
       std::vector<std::pair<std::uint64_t, std::uint32_t>> wide(batch.size());
       for (std::uint32_t i = 0; i < batch.size(); ++i) wide[i] = {code_of(batch[i]), i};
       std::sort(wide.begin(), wide.end());
-      for (std::size_t i = 0; i < wide.size(); ++i) copy(i, batch[wide[i].second]);
+      for (std::size_t i = 0; i < wide.size(); ++i) copy(i, wide[i].second);
     }
   } else {
-    for (std::size_t i = 0; i < batch.size(); ++i) copy(i, batch[i]);
+    for (std::size_t i = 0; i < batch.size(); ++i) copy(i, i);
   }
   splat_photons(sorted.data(), sorted.size());
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -191,11 +193,9 @@ int OctreeSplatStore::group_shift(std::size_t photons) const {
 // range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
 // voxels reached.
 std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
-                                        SplatCandidates& c) {
-  // The biweight of the paper's 3.3 for this photon's h: 1/h^2, 3/(pi h^2), and a loose float
-  // h^2 for the vectorizable first test (the exact double test decides).
-  const double h = p.h, inv_h2 = 1.0 / (h * h), norm = 3.0 / (kPi * h * h);
-  const float h2_loose = p.h * p.h * (1.0f + 1e-5f);
+                                        const SplatKernel& kernel, SplatCandidates& c) {
+  const double inv_h2 = kernel.inv_h2, norm = kernel.norm;
+  const float h2_loose = kernel.h2_loose;
   const std::size_t m = c.size();
   const float* __restrict px = c.px.data();
   const float* __restrict py = c.py.data();
@@ -252,6 +252,7 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
   const vec3* normals = octree_.normals().data();
   const vec3* points = center_points_.empty() ? octree_.surface_points().data() : center_points_.data();
   std::size_t splats = 0;
+  SplatKernel kernel(h_);
   for (std::size_t g = 0; g < count;) {
     // The group: members whose photon lies in the same group cell as the first one's.
     std::uint32_t gcell[3] = {0, 0, 0};
@@ -278,7 +279,9 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
       });
     for (std::size_t i = 0; g < ge; ++g, ++i) {
       const std::uint32_t* lh = cand.ranges[i].data();
-      const std::size_t accepted = splat_one(photons[members[g]], lh, lh + 3, cand);
+      const SplatPhoton& p = photons[members[g]];
+      if (p.h != kernel.h) kernel = SplatKernel(p.h);  // Morton-sorted photons share their pilot cell's h
+      const std::size_t accepted = splat_one(p, lh, lh + 3, kernel, cand);
       splats += accepted;
       if (accepted > 0) std::atomic_ref<std::uint8_t>(reached[members[g]]).store(1, std::memory_order_relaxed);
     }

@@ -129,15 +129,27 @@ class OctreeSplatStore {
     float h;  // this photon's kernel radius
   };
   struct SplatCandidates;
+  // The biweight of the paper's 3.3 for one h: 1/h^2, 3/(pi h^2), and a loose float h^2 for the
+  // vectorizable first test (the exact double test decides). Made once per distinct h.
+  struct SplatKernel {
+    explicit SplatKernel(float radius)
+        : h(radius), inv_h2(1.0 / (static_cast<double>(radius) * radius)),
+          norm(3.0 / (kPi * static_cast<double>(radius) * radius)), h2_loose(radius * radius * (1.0f + 1e-5f)) {}
+    float h;
+    double inv_h2, norm;
+    float h2_loose;
+  };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
   void splat_batch(const PhotonList& batch, const std::vector<float>* widths);
   std::vector<float> adaptive_widths(const PhotonList& photons);
   std::size_t pilot_cell(const vec3& p) const;
+  std::size_t pilot_cell(const std::uint32_t c[3]) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   int group_shift(std::size_t photons) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
                            int group, SplatCandidates& cand, std::uint8_t* reached);
-  std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c);
+  std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
+                        const SplatKernel& kernel, SplatCandidates& c);
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
