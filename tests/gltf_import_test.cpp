@@ -123,6 +123,22 @@ file = "m.gltf"
   EXPECT_TRUE(s.material(0).emissive());
 }
 
+TEST(GltfImport, ClashingMaterialNamesGetUniqueNames) {
+  const std::string dir = test::temp_dir();
+  write_bin(dir, kTriangle, kIndices);
+  // Material 2 is called "a" like material 1, and "a#2" is taken by material 0.
+  std::string text = gltf_text(R"([{"mesh": 0}])", R"([{"name": "a#2"}, {"name": "a"}, {"name": "a"}])");
+  text.replace(text.find(R"({"attributes": {"POSITION": 0}, "indices": 1, "material": 0})"), 60,
+               R"({"attributes": {"POSITION": 0}, "indices": 1, "material": 0}, )"
+               R"({"attributes": {"POSITION": 0}, "indices": 1, "material": 1}, )"
+               R"({"attributes": {"POSITION": 0}, "indices": 1, "material": 2})");
+  const MeshData m = load_mesh(test::write_file(dir, "c.gltf", text));
+  ASSERT_EQ(m.group_material.size(), 3u);
+  EXPECT_EQ(m.group_material[0], "a#2");
+  EXPECT_EQ(m.group_material[1], "a");
+  EXPECT_EQ(m.group_material[2], "a#2.1");
+}
+
 TEST(GltfImport, IndexOutOfRangeNamesTheAccessor) {
   const std::string dir = test::temp_dir();
   const std::uint16_t bad[3] = {0, 1, 7};

@@ -256,8 +256,11 @@ class GltfReader {
         mat.ke[c] = static_cast<float>(e);
       }
     }
-    // Names must be unique for the scene file's overrides by name.
-    for (std::string base = name; out_.mtl.count(name); ) name = base + "#" + std::to_string(material);
+    // Names must be unique for the scene file's overrides by name: "name#index", then with a
+    // counter, since the file may itself hold a material called "name#index".
+    const std::string base = name;
+    for (int n = 0; out_.mtl.count(name); ++n)
+      name = base + "#" + std::to_string(material) + (n ? "." + std::to_string(n) : "");
     out_.mtl[name] = mat;
     out_.group_material.push_back(name);
     out_.group_line.push_back(0);
