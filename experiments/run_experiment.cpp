@@ -19,6 +19,7 @@
 #include "experiments/lib/reference_cache.h"
 #include "experiments/lib/store_error.h"
 #include "experiments/lib/seed_table.h"
+#include "experiments/lib/sweep_status.h"
 #include "experiments/render/gather.h"
 #include "experiments/render/path_tracer.h"
 #include "tracer/core/atomic_file.h"
@@ -140,6 +141,10 @@ void add_seed_estimates(Session& s, const ExpandedRun& run, const std::map<std::
 void prepare_reference(Session& s, const EmbreeTracer& ref_tracer) {
   const ExperimentConfig& cfg = s.cfg;
   if (!cfg.reference_enabled || cfg.render == RenderKind::none) return;
+  if (s.width % cfg.reference_downscale != 0 || s.height % cfg.reference_downscale != 0)
+    throw InputError(cfg.path, 0, "reference.downscale",
+                     std::to_string(cfg.reference_downscale) + " does not divide the render size " + std::to_string(s.width) +
+                         "x" + std::to_string(s.height));
   const ReferenceSpec spec{s.width / cfg.reference_downscale, s.height / cfg.reference_downscale, cfg.reference_spp, cfg.seed};
   auto t0 = std::chrono::steady_clock::now();
   Reference r = load_or_render_reference(s.scene, ref_tracer, s.reference_dir, s.scene_name, spec, s.threads);
@@ -345,6 +350,8 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   return row;
 }
 
+void run_sweep(Session& s, const Args& args, SweepStatus& status);
+
 int run(const Args& args) {
   Session s;
   s.cfg = load_config(args.config, args.sets);
@@ -367,6 +374,22 @@ int run(const Args& args) {
   s.reference_dir = cache_env && *cache_env ? std::string(cache_env)
                     : (!args.out.empty() || args.quick) ? (fs::path(s.out).parent_path() / "reference").string()
                                                         : s.root + "/results/reference";
+  std::size_t shard_runs = 0;
+  for (const ExpandedRun& r : cfg.runs) shard_runs += r.index % args.shards == args.shard;
+  // Before any compute: the folder must take files, and until the last row it is marked unfinished.
+  SweepStatus status(s.out, cfg.path, shard_runs);
+  try {
+    run_sweep(s, args, status);
+  } catch (const std::exception& e) {
+    status.failed(e.what());
+    throw;
+  }
+  status.complete();
+  return 0;
+}
+
+void run_sweep(Session& s, const Args& args, SweepStatus& status) {
+  ExperimentConfig& cfg = s.cfg;
   const auto load_t0 = std::chrono::steady_clock::now();
   s.scene = load_scene(cfg.scene_path);
   const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_t0).count();
@@ -412,6 +435,7 @@ int run(const Args& args) {
     const auto row = record(s, run, any, r, est);
     csv.add(row);
     csv.write(csv_path);
+    status.run_done();
     if (!s.ref_points.empty()) add_seed_estimates(s, run, row, est);
     std::printf("%-4zu %-15s %-22.22s %9zu %9zu %8.2f %8.2f %8.2f %9.0f %10.1f %8s\n", run.index, run.store.c_str(),
                 run.params_text.c_str(), run.emitted, r.build.photons_stored, r.trace_s, r.build.build_s,
@@ -423,7 +447,6 @@ int run(const Args& args) {
   sweep.finish();
   if (!csv.rows()) csv.write(csv_path);  // no run in this shard: still a valid, header-only CSV
   std::printf("wrote %s\n", csv_path.c_str());
-  return 0;
 }
 
 }  // namespace

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Compose the paper's Figure 1 from results/figure1/runs.csv: the two direct visualizations
 side by side, each captioned with its photon phase and visualization times (and its error)."""
-import csv
 import os
 import sys
+
+from octgi_results import read_rows
 
 import matplotlib
 
@@ -17,11 +18,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def main():
     run_dir = os.path.join(ROOT, "results", "figure1")
     path = os.path.join(run_dir, "runs.csv")
-    if not os.path.exists(path):
-        print(f"figure1.py: {path} missing; run build/run_experiment experiments/configs/figure1.toml", file=sys.stderr)
+    rows = read_rows(path)  # None if missing or unfinished (runs.incomplete)
+    if rows is None:
+        print(f"figure1.py: {path} missing or incomplete; run build/run_experiment experiments/configs/figure1.toml",
+              file=sys.stderr)
         return 1
-    with open(path, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]  # --quick rows are smoke runs, never results
     wanted = [r for r in rows if r["store"] in ("kd_precomputed", "octree_splat")]
     if len(wanted) < 2:
         print("figure1.py: runs.csv needs a kd_precomputed and an octree_splat row", file=sys.stderr)

@@ -1,6 +1,38 @@
 """Helpers shared by tables.py and plot.py for reading results/*/runs.csv rows."""
+import csv
 import math
+import os
 import random
+import sys
+
+
+def incomplete_mark(csv_path):
+    """The text of the folder's runs.incomplete mark (a sweep that was killed, failed or is
+    still running wrote fewer rows than it planned), or None for a finished sweep."""
+    mark = os.path.join(os.path.dirname(os.path.abspath(csv_path)), "runs.incomplete")
+    if not os.path.exists(mark):
+        return None
+    with open(mark) as f:
+        return f.read()
+
+
+def read_rows(csv_path, allow_incomplete=False):
+    """The result rows of a runs.csv (or any results CSV beside one): None if it is missing or,
+    unless allowed, if its sweep is not finished (a warning on stderr names the mark);
+    --quick rows are smoke runs, never results, and are left out."""
+    if not os.path.exists(csv_path):
+        return None
+    mark = incomplete_mark(csv_path)
+    if mark is not None:
+        state = dict(line.split(" = ", 1) for line in mark.splitlines() if " = " in line)
+        note = (f"{state.get('status', 'unfinished')}, {state.get('runs_written', '?')} of "
+                f"{state.get('runs_planned', '?')} runs written")
+        print(f"warning: {csv_path}: incomplete sweep ({note}; "
+              f"{os.path.join(os.path.dirname(csv_path), 'runs.incomplete')})", file=sys.stderr)
+        if not allow_incomplete:
+            return None
+    with open(csv_path, newline="") as f:
+        return [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]
 
 
 def detail(row, key):

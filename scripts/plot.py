@@ -2,11 +2,10 @@
 """Plots from results/*/runs.csv: speed_vs_error.png (log-log time against relMSE, one curve per
 store, Pareto front marked), depth_sweep.png (splat and query rate against depth),
 memory_scaling.png (store memory against photons emitted). Reads CSV only."""
-import csv
 import os
 import sys
 
-from octgi_results import depth_sweep_points
+from octgi_results import depth_sweep_points, read_rows
 
 import matplotlib
 
@@ -19,10 +18,7 @@ RES = os.path.join(ROOT, "results")
 
 def rows(name):
     path = os.path.join(RES, name, "runs.csv")
-    if not os.path.exists(path):
-        return None
-    with open(path, newline="") as f:
-        return [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]  # --quick rows are smoke runs, never results
+    return read_rows(path)  # None if missing or unfinished (runs.incomplete): never a partial sweep as a result
 
 
 def save(fig, path):

@@ -1,24 +1,23 @@
 #!/usr/bin/python3
 """Write results/TABLES.md: every claim of the paper (../shared/PAPER.md, Results) in a row with
 the paper's figure, ours and the ratio, each computed from the CSVs under results/."""
-import csv
 import math
 import os
 import sys
 
-from octgi_results import (bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points, detail,
-                           front_of_means, mean_ci, run_time)
+from octgi_results import (bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points,
+                           front_of_means, incomplete_mark, mean_ci, read_rows, run_time)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
+INCOMPLETE = set()  # result files whose sweep did not finish (runs.incomplete beside them)
 
 
 def rows(rel):
     path = os.path.join(RES, rel)
-    if not os.path.exists(path):
-        return None
-    with open(path, newline="") as f:
-        return [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]  # --quick rows are smoke runs, never results
+    if incomplete_mark(path) is not None:
+        INCOMPLETE.add(rel)
+    return read_rows(path)  # None if missing or unfinished (runs.incomplete): never a partial sweep as a result
 
 
 def f(x, digits=3):
@@ -115,7 +114,10 @@ def main():
         out.append(f"| {claim} | {paper} | {ours} | {ratio} | {source} |")
 
     def missing(claim, paper, source):
-        add(claim, paper, "not run", "-", f"{source} (scripts/reproduce --all)")
+        if source in INCOMPLETE:
+            add(claim, paper, "incomplete sweep (runs.incomplete)", "-", f"{source} (rerun it)")
+        else:
+            add(claim, paper, "not run", "-", f"{source} (scripts/reproduce --all)")
 
     fig = rows("figure1/runs.csv")
     if fig:

@@ -1,13 +1,52 @@
 #!/usr/bin/python3
 """Tests of scripts/octgi_results.py: intervals, Pareto fronts, time to error, bootstrap and the
 'not resolved' verdict, on data with known answers. Run by CTest."""
+import contextlib
+import io
 import math
 import os
+import subprocess
 import sys
+import tempfile
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
 import octgi_results as R  # noqa: E402
+
+
+class IncompleteSweeps(unittest.TestCase):
+    """A folder with runs.incomplete (a killed or failed sweep) is never read as a result."""
+
+    def folder(self, marked):
+        d = tempfile.mkdtemp(prefix="octgi_incomplete_")
+        with open(os.path.join(d, "runs.csv"), "w") as f:
+            f.write("run_index,repeat,quick,relmse\n0,0,0,0.5\n1,0,1,0.4\n")
+        if marked:
+            with open(os.path.join(d, "runs.incomplete"), "w") as f:
+                f.write("status = failed\nruns_written = 1\nruns_planned = 4\n")
+        return d
+
+    def test_finished_folder_reads_without_its_quick_rows(self):
+        rows = R.read_rows(os.path.join(self.folder(False), "runs.csv"))
+        self.assertEqual([r["run_index"] for r in rows], ["0"])
+
+    def test_marked_folder_reads_as_missing_with_a_warning(self):
+        d = self.folder(True)
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            self.assertIsNone(R.read_rows(os.path.join(d, "runs.csv")))
+            self.assertEqual(len(R.read_rows(os.path.join(d, "runs.csv"), allow_incomplete=True)), 1)
+        self.assertIn("incomplete sweep (failed, 1 of 4 runs written", err.getvalue())
+
+    def test_merge_results_refuses_an_unfinished_shard(self):
+        good, bad = self.folder(False), self.folder(True)
+        out = os.path.join(good, "merged.csv")
+        script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "merge_results")
+        r = subprocess.run(["/usr/bin/python3", script, out, os.path.join(good, "runs.csv"), os.path.join(bad, "runs.csv")],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("its sweep did not finish", r.stderr)
+        self.assertFalse(os.path.exists(out))
 
 
 class Intervals(unittest.TestCase):

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "tracer/accel/tracer.h"
+#include "tracer/core/checked_number.h"
 #include "tracer/core/error.h"
 #include "tracer/scene/toml_input.h"
 
@@ -31,7 +32,12 @@ void apply_override(toml::table& root, const std::string& text) {
   try {
     parsed = toml::parse("v = " + value);
   } catch (const toml::parse_error&) {
-    parsed = toml::parse("v = \"" + value + "\"");  // bare words are strings
+    try {
+      parsed = toml::parse("v = \"" + value + "\"");  // bare words are strings
+    } catch (const toml::parse_error& e) {
+      throw InputError("--set", 0, key, "value '" + value + "' is neither a TOML value nor a bare word (" +
+                                            std::string(e.description()) + ")");
+    }
   }
   toml::table* t = &root;
   std::size_t start = 0;
@@ -203,6 +209,14 @@ void expand_run(const TomlInput& in, const toml::node& rn, const std::vector<std
       axes.push_back({std::string(k.str()), values});
     }
   }
+  // The expansion's size before any of it is made (a short config can name 1e8 runs); counted in
+  // double, so no product of list lengths can wrap.
+  double count = static_cast<double>(emitted.size()) * c.spp_list.size() * c.gather_rays_list.size() * repeats;
+  for (const auto& axis : axes) count *= static_cast<double>(axis.second.size());
+  if (static_cast<double>(c.runs.size()) + count > static_cast<double>(kMaxRuns))
+    in.fail(rn, "run", "expands to " + number_text(static_cast<double>(c.runs.size()) + count) +
+                           " runs with the seeds before it; at most " + std::to_string(kMaxRuns) +
+                           " per config (split the sweep, or run it in shards)");
   std::vector<std::size_t> pos(axes.size(), 0);
   for (std::size_t e : emitted)
     for (int spp : c.spp_list)

@@ -25,6 +25,10 @@ struct ExpandedRun {
   long line = 0;                // [[run]] line in the config
 };
 
+// Most runs one config may expand to: far above any sweep here (the largest shipped sweep: 128 runs), far below
+// what exhausts memory in the expansion itself (a 1.5 KB config can name 2e8).
+inline constexpr std::size_t kMaxRuns = 100000;
+
 struct ExperimentConfig {
   std::string path, name, scene_path, tracer = "kd_wald";
   std::uint64_t seed = 1;              // the first seed: the reference's and the store-error points'

@@ -112,7 +112,11 @@ void write_png(const Image& img, const std::string& path, float exposure) {
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fclose(fp) != 0) throw std::runtime_error("cannot close " + tmp);
+  if (std::fclose(fp) != 0) {  // a full disk shows here: leave no temp file behind
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + path + " (disk full or not writable)");
+  }
   commit_temp(tmp, path);
 }
 

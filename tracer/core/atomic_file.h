@@ -1,6 +1,7 @@
 // Files written atomically: to a temp file beside the destination, then renamed into place, so
 // an interrupted run never leaves a truncated file that looks valid.
 #pragma once
+#include <cstddef>
 #include <string>
 
 namespace octgi {
@@ -11,6 +12,9 @@ std::string temp_path_for(const std::string& path);
 void commit_temp(const std::string& tmp, const std::string& path);
 // Writes text atomically (temp file + rename); throws std::runtime_error on failure.
 void write_text_atomic(const std::string& path, const std::string& text);
+// Removes dir's "*.tmp.PID" files whose writing process no longer runs (a killed run's
+// leftovers); returns how many.
+std::size_t remove_stale_temps(const std::string& dir);
 // mkdir -p for the parent folder of path.
 void make_parent_dirs(const std::string& path);
 

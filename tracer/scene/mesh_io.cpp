@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "tracer/core/checked_number.h"
 #include "tracer/core/error.h"
 
 namespace octgi {
@@ -322,22 +323,27 @@ MeshData load_ply(const std::string& path) {
       throw InputError(path, 0, "vertex", "needs x, y and z properties");
     if (is_face && index_prop < 0)
       throw InputError(path, 0, "face", "needs a vertex_indices list property");
+    // An element without properties occupies no bytes: its count (any number) reads nothing.
+    if (e.props.empty()) continue;
     std::vector<std::uint32_t> poly;
     for (long k = 0; k < e.count; ++k) {
       vec3 p(0.0f);
       for (int i = 0; i < static_cast<int>(e.props.size()); ++i) {
         const PlyProperty& pr = e.props[i];
         if (pr.is_list) {
-          double n = reader.read(pr.count_type, e.name, k);
-          if (n < 0 || n > 1e6) reader.fail(e.name, k, "bad list length");
+          const double n = reader.read(pr.count_type, e.name, k);
+          std::uint64_t length = 0;
+          if (!to_index(n, 1000001, length))
+            reader.fail(e.name, k, "bad list length " + number_text(n) + " (want an integer in [0, 1e6])");
           poly.clear();
-          for (long j = 0; j < static_cast<long>(n); ++j) {
-            double idx = reader.read(pr.type, e.name, k);
+          for (std::uint64_t j = 0; j < length; ++j) {
+            const double idx = reader.read(pr.type, e.name, k);
             if (i == index_prop) {
-              if (idx < 0 || idx >= static_cast<double>(mesh.positions.size()))
-                reader.fail(e.name, k, "vertex index " + std::to_string(static_cast<long>(idx)) +
-                                           " out of range (have " + std::to_string(mesh.positions.size()) + ")");
-              poly.push_back(static_cast<std::uint32_t>(idx));
+              std::uint64_t vertex = 0;
+              if (!to_index(idx, mesh.positions.size(), vertex))
+                reader.fail(e.name, k, "vertex index " + number_text(idx) + " out of range (want an integer in [0, " +
+                                           std::to_string(mesh.positions.size()) + "))");
+              poly.push_back(static_cast<std::uint32_t>(vertex));
             }
           }
           if (i == index_prop) {
@@ -351,8 +357,9 @@ MeshData load_ply(const std::string& path) {
           double v = reader.read(pr.type, e.name, k);
           for (int a = 0; a < 3; ++a)
             if (is_vertex && i == xyz[a]) {
-              if (!std::isfinite(v)) reader.fail("vertex", k, std::string(1, char('x' + a)) + " is NaN or infinite");
-              p[a] = static_cast<float>(v);
+              if (!to_float(v, p[a]))
+                reader.fail("vertex", k, std::string(1, char('x' + a)) + " is NaN or infinite, or beyond float range (" +
+                                             number_text(v) + ")");
             }
         }
       }

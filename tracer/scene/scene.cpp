@@ -1,6 +1,7 @@
 // Scene construction and light sampling; see scene.h. Loading: scene_file.cpp.
 #include "tracer/scene/scene.h"
 
+#include "tracer/core/checked_number.h"
 #include "tracer/core/error.h"
 
 namespace octgi {
@@ -51,6 +52,7 @@ void Scene::finalize() {
     bounds.extend(t.v2);
   }
   for (const PointLight& l : point_lights) bounds.extend(l.position);
+  check_limits();
   emitters.clear();
   emitter_cdf.clear();
   emitter_area_total = 0.0f;
@@ -70,6 +72,26 @@ void Scene::finalize() {
   for (std::size_t k = 0; k < emitters.size(); ++k)
     emitter_pdf_area[emitters[k]] = (emitter_cdf[k] - (k > 0 ? emitter_cdf[k - 1] : 0.0f)) / triangle_area(emitters[k]);
   camera.prepare();
+}
+
+// The physical and numerical limits of kMaxCoordinate and kMaxTotalPower (checked_number.h),
+// checked on the assembled scene (after transforms, whichever loader made it), in double.
+void Scene::check_limits() const {
+  const auto beyond = [](const vec3& v) { return !(max_abs(v) <= kMaxCoordinate); };
+  const std::string limit = "beyond the supported coordinate range |x| <= " + number_text(kMaxCoordinate);
+  if (!triangles.empty() && (beyond(bounds.lo) || beyond(bounds.hi)))
+    throw InputError(source, 0, "mesh", "vertex or light coordinates reach " +
+                                            number_text(std::fmax(max_abs(bounds.lo), max_abs(bounds.hi))) +
+                                            ", " + limit);
+  if (beyond(camera.eye) || beyond(camera.look_at)) throw InputError(source, 0, "camera", "eye or look_at " + limit);
+  dvec3 power(0.0);
+  for (std::uint32_t i = 0; i < triangles.size(); ++i)
+    if (material(i).emissive()) power += dvec3(material(i).emission) * (kPi * static_cast<double>(triangle_area(i)));
+  for (const PointLight& l : point_lights) power += dvec3(l.intensity) * (4.0 * kPi);
+  const double most = std::max({power.x, power.y, power.z});
+  if (!(most <= kMaxTotalPower))
+    throw InputError(source, 0, "light", "total emitted power " + number_text(most) + " W exceeds the supported " +
+                                             number_text(kMaxTotalPower) + " W (photon powers and image sums must stay finite)");
 }
 
 Rgb Scene::area_light_power() const {
@@ -98,6 +120,9 @@ AreaLightSample Scene::sample_area_light(float u_pick, float u1, float u2) const
 void Scene::require_lights() const {
   if (!has_lights())
     throw InputError(source, 0, "light", "scene has no light (no emissive material, no point_light)");
+  // Photons pick a light by luminance: zero total luminance would make that choice 0/0.
+  if (!(luminance(area_light_power()) + luminance(point_light_power()) > 0.0f))
+    throw InputError(source, 0, "light", "the scene's lights emit no power (zero intensity or zero-luminance emission)");
 }
 
 }  // namespace octgi

@@ -80,6 +80,9 @@ struct Scene {
   void finalize();
   // Throws InputError naming the scene file if a renderer cannot use this scene.
   void require_lights() const;
+  // Throws InputError if a coordinate or the total emitted power is beyond what float
+  // arithmetic carries (tracer/core/checked_number.h); finalize() calls it.
+  void check_limits() const;
 };
 
 // Loads a TOML scene file (format documented in experiments/scenes/README.md).

@@ -3,6 +3,7 @@
 // every value is checked where it is read (tracer/scene/toml_input.h). O(triangles).
 #include <map>
 
+#include "tracer/core/checked_number.h"
 #include "tracer/core/error.h"
 #include "tracer/scene/mesh_io.h"
 #include "tracer/scene/scene.h"
@@ -45,6 +46,12 @@ Camera read_camera(const TomlInput& in, const toml::table& root) {
   Camera c;
   c.eye = in.vector3(in.need(*cam, "eye", "camera"), "camera.eye");
   c.look_at = in.vector3(in.need(*cam, "look_at", "camera"), "camera.look_at");
+  for (const char* key : {"eye", "look_at"}) {
+    const vec3 v = key[0] == 'e' ? c.eye : c.look_at;
+    if (!(max_abs(v) <= kMaxCoordinate))
+      in.fail(*cam->get(key), std::string("camera.") + key,
+              "beyond the supported coordinate range |x| <= " + number_text(kMaxCoordinate));
+  }
   if (cam->get("up")) c.up = in.vector3(*cam->get("up"), "camera.up");
   c.fov_deg = in.number(in.need(*cam, "fov", "camera"), "camera.fov");
   if (!(c.fov_deg > 0.0f && c.fov_deg < 180.0f)) in.fail(*cam->get("fov"), "camera.fov", "must lie in (0, 180) degrees");
@@ -57,9 +64,10 @@ Camera read_camera(const TomlInput& in, const toml::table& root) {
     c.width = static_cast<int>(w);
     c.height = static_cast<int>(h);
   }
-  const vec3 view = c.look_at - c.eye;
-  if (!(glm::length(view) > 0.0f)) in.fail(*cam->get("look_at"), "camera.look_at", "equals camera.eye: zero-length view direction");
-  if (!(glm::length(glm::cross(glm::normalize(view), c.up)) > 1e-6f)) in.fail(*cam, "camera.up", "zero or parallel to the view direction");
+  const dvec3 view = dvec3(c.look_at) - dvec3(c.eye);  // double: the test itself must not overflow
+  if (!(glm::length(view) > 0.0)) in.fail(*cam->get("look_at"), "camera.look_at", "equals camera.eye: zero-length view direction");
+  if (!(glm::length(glm::cross(glm::normalize(view), dvec3(c.up))) > 1e-6))
+    in.fail(cam->get("up") ? *cam->get("up") : *cam, "camera.up", "zero or parallel to the view direction");
   return c;
 }
 
