@@ -22,6 +22,7 @@ endif()
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(embree 3 REQUIRED)
 # OpenEXR through pkg-config: Debian's Imath CMake config references a Python module we do not need.
@@ -80,7 +81,7 @@ target_link_libraries(octgi_render PUBLIC octgi_accel octgi_stores PkgConfig::OP
 
 file(GLOB EXPERIMENT_LIB_SOURCES CONFIGURE_DEPENDS experiments/lib/*.cpp)
 add_library(octgi_experiments STATIC ${EXPERIMENT_LIB_SOURCES})
-target_link_libraries(octgi_experiments PUBLIC octgi_render)
+target_link_libraries(octgi_experiments PUBLIC octgi_render CLI11::CLI11)
 
 file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS experiments/*.cpp)
 foreach(src ${TOOL_SOURCES})

@@ -3,7 +3,7 @@
 // points are the hit points of a small final gather, recorded in gather order. Each store is
 // built, then queried over all points on one thread, in each of several rounds (best kept).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
-//                [--only STORE,STORE] [--rounds N]
+//                [--only STORE,STORE] [--rounds N] [--list-stores] [--help]
 // Every store is built and queried in each of N rounds (default 3), in turn; best times kept.
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <string>
 
+#include "experiments/lib/command_line.h"
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/query_points.h"
 #include "experiments/lib/store_table.h"
@@ -203,21 +204,41 @@ int run_csv(const Options& opt) {
 
 int main(int argc, char** argv) {
   Options opt;
-  std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--csv") opt.csv = true;
-    else if (a == "--voxelize") opt.voxelize = true;
-    else if (a == "--save-queries" && i + 1 < argc) opt.save_queries = argv[++i];
-    else if (a == "--load-queries" && i + 1 < argc) opt.load_queries = argv[++i];
-    else if (a == "--scene" && i + 1 < argc) opt.scene = argv[++i];
-    else if (a == "--emitted" && i + 1 < argc) opt.emitted = std::stoul(argv[++i]);
-    else if (a == "--threads" && i + 1 < argc) opt.threads = std::stoi(argv[++i]);
-    else if (a == "--tracer" && i + 1 < argc) opt.tracer = argv[++i];
-    else if (a == "--only" && i + 1 < argc) opt.only = argv[++i];
-    else if (a == "--rounds" && i + 1 < argc) opt.rounds = std::stoi(argv[++i]);
-    else if (a == "--query-image" && i + 1 < argc) opt.query_image = std::stoi(argv[++i]);
-    else rest.push_back(argv[i]);
+  std::vector<std::string> ours;
+  std::vector<char*> rest = take_benchmark_flags(argc, argv, ours);
+  long long emitted = static_cast<long long>(opt.emitted), threads = opt.threads, rounds = opt.rounds,
+            query_image = opt.query_image;
+  bool list_stores = false;
+  CLI::App app{"Every irradiance store on the same photons and query points: build time, memory, ns per query.\n"
+               "Example: bench_stores --csv --only octree_splat,kd_precomputed --rounds 5\n"
+               "Without --csv, Google Benchmark runs the query loops (its --benchmark_* flags pass through).",
+               "bench_stores"};
+  app.add_flag("--csv", opt.csv, "one CSV row per store and engine on stdout");
+  app.add_flag("--voxelize", opt.voxelize, "with --csv: voxelization time at depths 8..11");
+  app.add_option("--scene", opt.scene, "scene file")->capture_default_str();
+  app.add_option("--emitted", emitted, "photon paths to emit")->check(integer_in(1, 2000000000))->capture_default_str();
+  app.add_option("--threads", threads, "threads for tracing and building (queries run on one)")
+      ->check(integer_in(1, kMaxThreadsFlag))->capture_default_str();
+  app.add_option("--tracer", opt.tracer, "ray tracer")->check(CLI::IsMember(tracer_names()))->capture_default_str();
+  app.add_option("--only", opt.only, "comma-separated store names (default: all)");
+  app.add_option("--rounds", rounds, "build and query rounds per store, interleaved; best kept")
+      ->check(integer_in(1, 1000))->capture_default_str();
+  app.add_option("--query-image", query_image, "side of the final gather that records the query points")
+      ->check(integer_in(1, 4096))->capture_default_str();
+  app.add_option("--save-queries", opt.save_queries, "write the recorded query points to FILE");
+  app.add_option("--load-queries", opt.load_queries, "use FILE's query points instead of recording");
+  app.add_flag("--list-stores", list_stores, "print each store and its benchmark engines, one per line");
+  if (const int rc = parse_command_line(app, ours); rc >= 0) return rc;
+  int bench_argc = static_cast<int>(rest.size());  // Google Benchmark's flags, checked before any work
+  benchmark::Initialize(&bench_argc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(bench_argc, rest.data())) return 2;
+  opt.emitted = static_cast<std::size_t>(emitted);
+  opt.threads = static_cast<int>(threads);
+  opt.rounds = static_cast<int>(rounds);
+  opt.query_image = static_cast<int>(query_image);
+  if (list_stores) {
+    for (const BenchVariant& v : bench_variants_of_all()) std::printf("%s/%s\n", v.store.c_str(), v.engine.c_str());
+    return 0;
   }
   try {
     if (opt.csv && opt.voxelize) return run_voxelize(opt);
@@ -236,9 +257,10 @@ int main(int argc, char** argv) {
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
       })->Unit(benchmark::kMillisecond);
     }
-    int n = static_cast<int>(rest.size());
-    benchmark::Initialize(&n, rest.data());
     benchmark::RunSpecifiedBenchmarks();
+  } catch (const std::invalid_argument& e) {  // a bad --only name, found before any work
+    std::fprintf(stderr, "bench_stores: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_stores: %s\n", e.what());
     return 1;

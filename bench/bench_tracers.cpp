@@ -13,6 +13,7 @@
 #include <cstring>
 #include <string>
 
+#include "experiments/lib/command_line.h"
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/ray_sets.h"
 #include "tracer/core/parallel.h"
@@ -201,14 +202,28 @@ struct Fixture {
 
 int main(int argc, char** argv) {
   Options opt;
-  std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--csv") opt.csv = true;
-    else if (a == "--scene" && i + 1 < argc) opt.scene = argv[++i];
-    else if (a == "--gather" && i + 1 < argc) opt.gather = std::stoul(argv[++i]);
-    else if (a == "--primary" && i + 1 < argc) std::sscanf(argv[++i], "%dx%d", &opt.primary_w, &opt.primary_h);
-    else rest.push_back(argv[i]);
+  std::vector<std::string> ours;
+  std::vector<char*> rest = take_benchmark_flags(argc, argv, ours);
+  long long gather = static_cast<long long>(opt.gather);
+  std::string primary = "1024x1024";
+  CLI::App app{"Build time, memory and rays/s of every tracer on one scene, the same rays in one process.\n"
+               "Example: bench_tracers --csv --gather 200000 --primary 512x512\n"
+               "Without --csv, Google Benchmark runs the workloads (its --benchmark_* flags pass through).",
+               "bench_tracers"};
+  app.add_flag("--csv", opt.csv, "the machine-readable summary on stdout");
+  app.add_option("--scene", opt.scene, "scene file")->capture_default_str();
+  app.add_option("--gather", gather, "gather rays")->check(integer_in(1, 1000000000))->capture_default_str();
+  app.add_option("--primary", primary, "primary ray image, WxH")->capture_default_str();
+  if (const int rc = parse_command_line(app, ours); rc >= 0) return rc;
+  int bench_argc = static_cast<int>(rest.size());  // Google Benchmark's flags, checked before any work
+  benchmark::Initialize(&bench_argc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(bench_argc, rest.data())) return 2;
+  opt.gather = static_cast<std::size_t>(gather);
+  char tail = 0;
+  if (std::sscanf(primary.c_str(), "%dx%d%c", &opt.primary_w, &opt.primary_h, &tail) != 2 || opt.primary_w < 1 ||
+      opt.primary_h < 1 || opt.primary_w > 16384 || opt.primary_h > 16384) {
+    std::fprintf(stderr, "bench_tracers: --primary wants WxH with 1 <= W, H <= 16384, got '%s'\n", primary.c_str());
+    return 2;
   }
   try {
     if (opt.csv) return run_csv(opt);
@@ -227,8 +242,6 @@ int main(int argc, char** argv) {
             st.counters["rays/s"] = benchmark::Counter(static_cast<double>(rays.size()) * st.iterations(), benchmark::Counter::kIsRate);
           })->Unit(benchmark::kMillisecond)->UseRealTime();
         }
-    int n = static_cast<int>(rest.size());
-    benchmark::Initialize(&n, rest.data());
     benchmark::RunSpecifiedBenchmarks();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_tracers: %s\n", e.what());

@@ -1,10 +1,11 @@
-// render SCENE.toml [--tracer NAME] [--spp N] [--out FILE.png]: direct lighting of a scene with
+// render SCENE.toml [--tracer NAME] [--spp N] [--threads N] [--out FILE.png]: direct lighting of a scene with
 // any tracer. The quick look at a scene before photons and stores are involved.
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <string>
 
+#include "experiments/lib/command_line.h"
 #include "tracer/core/error.h"
 #include "experiments/render/image_io.h"
 #include "experiments/render/lighting.h"
@@ -15,19 +16,21 @@ using namespace octgi;
 
 int main(int argc, char** argv) {
   std::string scene_path, tracer_name = "kd_wald", out = "results/render.png";
-  int spp = 4;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--tracer" && i + 1 < argc) tracer_name = argv[++i];
-    else if (a == "--spp" && i + 1 < argc) spp = std::atoi(argv[++i]);
-    else if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a[0] != '-') scene_path = a;
-    else { std::fprintf(stderr, "render: unknown option %s\n", a.c_str()); return 2; }
-  }
+  long long spp = 4, threads = 0;
+  CLI::App app{"Direct lighting of a scene with any tracer: the quick look before photons and stores.\n"
+               "Example: render experiments/scenes/cornell.toml --spp 16 --out /tmp/cornell.png", "render"};
+  // Not ->required(): CLI11 would report a missing SCENE before an unknown flag.
+  app.add_option("SCENE", scene_path, "scene file (.toml, experiments/scenes/README.md)");
+  app.add_option("--tracer", tracer_name, "ray tracer")->check(CLI::IsMember(tracer_names()))->capture_default_str();
+  app.add_option("--spp", spp, "samples per pixel")->check(integer_in(1, 1LL << 20))->capture_default_str();
+  app.add_option("--threads", threads, "threads, 0: all cores")->check(integer_in(0, kMaxThreadsFlag))->capture_default_str();
+  app.add_option("--out", out, "PNG to write (atomically)")->capture_default_str();
+  if (const int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
   if (scene_path.empty()) {
-    std::fprintf(stderr, "usage: render SCENE.toml [--tracer kd_wald|kd_mt|embree] [--spp N] [--out FILE.png]\n");
+    std::fprintf(stderr, "render: SCENE is required (see render --help)\n");
     return 2;
   }
+  const int thread_count = threads > 0 ? static_cast<int>(threads) : default_threads();
   try {
     Scene scene = load_scene(scene_path);
     scene.require_lights();
@@ -37,12 +40,12 @@ int main(int argc, char** argv) {
     auto t0 = std::chrono::steady_clock::now();
     with_tracer(tracer, [&](const auto& tr) {
       Progress progress("render", static_cast<std::size_t>(cam.height), "rows");
-      parallel_for(cam.height, default_threads(), 1, [&](std::size_t y0, std::size_t y1, int) {
+      parallel_for(cam.height, thread_count, 1, [&](std::size_t y0, std::size_t y1, int) {
         for (std::size_t y = y0; y < y1; ++y) {
           for (int x = 0; x < cam.width; ++x) {
             Pcg32 rng(1, y * cam.width + x);
             Rgb sum(0.0f);
-            for (int s = 0; s < spp; ++s) {
+            for (long long s = 0; s < spp; ++s) {
               Ray r = cam.generate(x + rng.uniform(), y + rng.uniform());
               Hit h = tr.intersect(r);
               if (!h.found()) continue;

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "experiments/lib/config.h"
+#include "experiments/lib/experiment_args.h"
 #include "experiments/lib/csv.h"
 #include "experiments/lib/metrics.h"
 #include "experiments/lib/provenance.h"
@@ -32,15 +33,6 @@ using namespace octgi;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Args {
-  std::string config;
-  std::vector<std::string> sets;
-  std::string out;
-  int threads = -1;
-  bool quick = false;
-  std::size_t shard = 0, shards = 1;
-};
 
 // The fixed columns (results/README.md); csv_columns() appends the parameters.
 const std::vector<std::string> kColumns = {
@@ -350,9 +342,9 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   return row;
 }
 
-void run_sweep(Session& s, const Args& args, SweepStatus& status);
+void run_sweep(Session& s, const ExperimentArgs& args, SweepStatus& status);
 
-int run(const Args& args) {
+int run(const ExperimentArgs& args) {
   Session s;
   s.cfg = load_config(args.config, args.sets);
   ExperimentConfig& cfg = s.cfg;
@@ -363,6 +355,14 @@ int run(const Args& args) {
   }
   if (args.threads >= 0) cfg.threads = args.threads;
   s.threads = cfg.threads > 0 ? cfg.threads : default_threads();
+  if (args.dry_run) {  // the expanded sweep, validated, before any file is touched
+    for (const ExpandedRun& r : cfg.runs)
+      if (r.index % args.shards == args.shard)
+        std::printf("run %zu: store=%s params=%s pipeline=%s emitted=%zu seed=%llu spp=%d gather_rays=%d repeat=%d\n", r.index,
+                    r.store.c_str(), r.params_text.empty() ? "(defaults)" : r.params_text.c_str(), r.pipeline.c_str(),
+                    r.emitted, static_cast<unsigned long long>(r.seed), r.spp, r.gather_rays, r.repeat);
+    return 0;
+  }
   s.root = OCTGI_SOURCE_DIR;
   // --quick runs are smoke runs: they go to results/quick/ (or --out) and their rows say so,
   // so they never replace real results. The reference cache follows the output: beside an
@@ -388,7 +388,7 @@ int run(const Args& args) {
   return 0;
 }
 
-void run_sweep(Session& s, const Args& args, SweepStatus& status) {
+void run_sweep(Session& s, const ExperimentArgs& args, SweepStatus& status) {
   ExperimentConfig& cfg = s.cfg;
   const auto load_t0 = std::chrono::steady_clock::now();
   s.scene = load_scene(cfg.scene_path);
@@ -452,37 +452,8 @@ void run_sweep(Session& s, const Args& args, SweepStatus& status) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Args a;
-  auto usage = [] {
-    std::fprintf(stderr,
-                 "usage: run_experiment CONFIG.toml [--set key=value ...] [--out DIR] [--threads N] [--quick] [--shard I/N]\n"
-                 "       run_experiment --describe STORE   (its parameters: type, default, valid values, meaning)\n");
-    return 2;
-  };
-  for (int i = 1; i < argc; ++i) {
-    std::string s = argv[i];
-    if (s == "--describe" && i + 1 < argc) {
-      try {
-        std::printf("%s\n%s", argv[i + 1], describe_params(argv[i + 1]).c_str());
-        return 0;
-      } catch (const ParamError& e) {
-        std::fprintf(stderr, "run_experiment: --describe: %s\n", e.what());
-        return 2;
-      }
-    }
-    if (s == "--set" && i + 1 < argc) a.sets.push_back(argv[++i]);
-    else if (s == "--out" && i + 1 < argc) a.out = argv[++i];
-    else if (s == "--threads" && i + 1 < argc) a.threads = std::atoi(argv[++i]);
-    else if (s == "--quick") a.quick = true;
-    else if (s == "--shard" && i + 1 < argc) {
-      if (std::sscanf(argv[++i], "%zu/%zu", &a.shard, &a.shards) != 2 || a.shards == 0 || a.shard >= a.shards) {
-        std::fprintf(stderr, "run_experiment: --shard wants I/N with 0 <= I < N, got '%s'\n", argv[i]);
-        return 2;
-      }
-    } else if (!s.empty() && s[0] != '-' && a.config.empty()) a.config = s;
-    else return usage();
-  }
-  if (a.config.empty()) return usage();
+  ExperimentArgs a;
+  if (const int rc = parse_experiment_args(argc, argv, a); rc >= 0) return rc;
   try {
     return run(a);
   } catch (const InputError& e) {

@@ -71,8 +71,9 @@ TEST(Sampling, GatherErrorFallsWithEveryRayCountSquaresIncluded) {
     }
     const double mean = sum / 2, spread = hi - lo;
     std::printf("gather rays %3d: relMSE %.6f (seeds %.6f .. %.6f)\n", rays, mean, lo, hi);
-    if (previous_n)
+    if (previous_n) {
       EXPECT_LT(mean, previous + std::max(spread, previous_spread)) << rays << " rays after " << previous_n;
+    }
     previous = mean, previous_spread = spread, previous_n = rays;
   }
 }

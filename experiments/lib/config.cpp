@@ -24,6 +24,36 @@ ParamValue to_param(const TomlInput& ctx, const toml::node& n, const std::string
   return v;
 }
 
+// --set run.SEL.FIELD=value: SEL is a store name (every [[run]] of that store) or an index
+// (the SEL-th [[run]], from 0); FIELD is store, repeats or pipeline, else a parameter in params.
+void override_runs(toml::table& root, const std::string& key, const toml::node& value) {
+  const auto dot = key.find('.', 4);
+  const std::string sel = key.substr(4, dot == std::string::npos ? std::string::npos : dot - 4);
+  const std::string field = dot == std::string::npos ? "" : key.substr(dot + 1);
+  if (sel.empty() || field.empty() || field.find('.') != std::string::npos)
+    throw InputError("--set", 0, key, "a run override is run.STORE.PARAM=value or run.INDEX.PARAM=value");
+  toml::array* runs = root["run"].as_array();
+  if (!runs || runs->empty()) throw InputError("--set", 0, key, "the config has no [[run]] to override");
+  const bool by_index = sel.size() <= 6 && sel.find_first_not_of("0123456789") == std::string::npos;
+  std::size_t matched = 0;
+  std::string stores;
+  for (std::size_t i = 0; i < runs->size(); ++i) {
+    toml::table* run = runs->get(i)->as_table();
+    if (!run) continue;
+    const std::string store = run->get("store") ? run->get("store")->value_or(std::string()) : "";
+    stores += (stores.empty() ? "" : ", ") + std::to_string(i) + ": " + store;
+    if (by_index ? i != std::stoul(sel) : store != sel) continue;
+    ++matched;
+    if (field == "store" || field == "repeats" || field == "pipeline") {
+      run->insert_or_assign(field, value);
+    } else {
+      if (!(*run)["params"].is_table()) run->insert_or_assign("params", toml::table{});
+      (*run)["params"].as_table()->insert_or_assign(field, value);
+    }
+  }
+  if (!matched) throw InputError("--set", 0, key, "no [[run]] with store or index '" + sel + "' (the config's: " + stores + ")");
+}
+
 void apply_override(toml::table& root, const std::string& text) {
   auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0) throw InputError("--set", 0, text, "expected key=value");
@@ -39,6 +69,7 @@ void apply_override(toml::table& root, const std::string& text) {
                                             std::string(e.description()) + ")");
     }
   }
+  if (key.rfind("run.", 0) == 0) return override_runs(root, key, *parsed.get("v"));
   toml::table* t = &root;
   std::size_t start = 0;
   for (;;) {
