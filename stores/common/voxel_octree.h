@@ -76,7 +76,10 @@ class VoxelOctree {
   // of the remaining D - T levels.
   std::uint32_t leaf_entry(const vec3& p) const {
     std::uint32_t c[3];
-    if (!cell_of(p, c)) return 0;
+    return cell_of(p, c) ? leaf_entry_at(c) : 0;
+  }
+  // Leaf entry of integer leaf coordinates c (each < 2^D).
+  std::uint32_t leaf_entry_at(const std::uint32_t c[3]) const {
     std::uint32_t v = top_entry(c);
     for (int shift = depth_ - top_level_ - 1; shift >= 0 && v != 0; --shift) v = nodes_[v + octant_of(c, shift)];
     return v;

@@ -19,6 +19,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   threads_ = ctx.thread_count();
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
   use_hash_ = params.index == "hash";
+  filtered_ = params.lookup == "filtered";
   if (use_hash_) hash_.build(octree_);
   const std::size_t n = octree_.voxel_count();
   cells_.assign(n, Cell{});
@@ -217,7 +218,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
     const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
     const float plane = (nx[j] * dx + ny[j] * dy) + nz[j] * dz;  // the photon's distance to the voxel's plane
     const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
-    out[j] = (facing > 0.0f) & inside & (d2 < h2_loose) & (plane * plane < tol2) ? d2 : -1.0f;
+    out[j] = ((facing > 0.0f) & inside & (d2 < h2_loose) & (plane * plane < tol2)) ? d2 : -1.0f;
   }
   // Compact the accepted candidates without a branch, then splat them: the accept test's
   // outcome is data-dependent and would mispredict about once per candidate.
@@ -375,8 +376,8 @@ void OctreeSplatStore::hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) 
 }
 
 void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
-  if (n == 1) {  // nothing to overlap with (direct visualization): the plain descent
-    out[0] = irradiance(q[0].position, q[0].normal);
+  if (n == 1 || filtered_) {  // nothing to overlap (direct visualization), or 8 leaves per query: one at a time
+    for (std::size_t i = 0; i < n; ++i) out[i] = irradiance(q[i].position, q[i].normal);
     return;
   }
   if (use_hash_) {

@@ -21,6 +21,11 @@
 // voxel side of the voxel's plane, so of the top face's photons only those within half a voxel
 // of the shared edge still light the front face (tests/octree_crease_test.cpp: the leak 1.5
 // voxels below the edge 62% lower, the top face unchanged).
+// lookup = "filtered" (not the paper's): irradiance interpolated trilinearly between the 8 voxel
+// centres around the query, over the voxels of the query's surface only (normal within
+// query_cos, plane within one voxel side), so it is continuous across voxel boundaries; where
+// none of the 8 holds one, the nearest such voxel in the 27 cells around, else black
+// (filtered_lookup.cpp).
 // index = "hash" (not the paper's) finds the leaf through a hash of leaf Morton codes
 // (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
 // no faster on coherent gather queries (see there), so the descent stays the default.
@@ -48,6 +53,7 @@ struct OctreeSplatParams {
   std::string filter = "fixed";
   int adaptive_k = 50;
   std::string crease = "off";
+  std::string lookup = "nearest";
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +73,8 @@ struct OctreeSplatParams {
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
     v("crease", crease, "off (the paper's) or plane: a photon reaches a voxel only within half a voxel side of "
       "the voxel's plane, so one face's photons do not light the other face of a crease", OneOf{{"off", "plane"}});
+    v("lookup", lookup, "nearest (the paper's: the query's own voxel, else black) or filtered: trilinear over the 8 "
+      "nearest voxel centres of the same surface, else the nearest such voxel within reach", OneOf{{"nearest", "filtered"}});
   }
   void check() const {
     if (crease == "plane" && distance != "surface")
@@ -98,6 +106,7 @@ class OctreeSplatStore {
   BuildStats finish();
 
   Rgb irradiance(const vec3& x, const vec3& n) const {
+    if (filtered_) return filtered_lookup(x, n);
     return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
   }
   // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
@@ -150,6 +159,8 @@ class OctreeSplatStore {
                            int group, SplatCandidates& cand, std::uint8_t* reached);
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
                         const SplatKernel& kernel, SplatCandidates& c);
+  // lookup = filtered (filtered_lookup.cpp): the brick map's trilinear lookup on the surface.
+  Rgb filtered_lookup(const vec3& x, const vec3& n) const;
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
@@ -163,6 +174,7 @@ class OctreeSplatStore {
   VoxelOctree octree_;
   LeafHash hash_;  // index = hash
   bool use_hash_ = false;
+  bool filtered_ = false;  // lookup = filtered
   VoxelizeStats vox_stats_;
   // One array serves both phases: while splatting a cell is the voxel's irradiance sum in
   // double; finish() turns each, in place, into the query-time voxel (normal, irradiance), the

@@ -36,16 +36,21 @@ typedef std::int32_t vint __attribute__((vector_size(4 * kPacketLanes)));
 
 namespace packet {
 
+// Lane permutations with compile-time indices: __builtin_shufflevector, which GCC (12+) and
+// clang both provide (GCC's __builtin_shuffle is GCC-only).
+template <std::size_t... I>
+inline vfloat broadcast_lane0(vfloat v, std::index_sequence<I...>) { return __builtin_shufflevector(v, v, (I * 0)...); }
+template <int S, class V, std::size_t... I>
+inline V swap_lanes(V v, std::index_sequence<I...>) { return __builtin_shufflevector(v, v, (I ^ S)...); }
+
 inline vfloat splat(float x) {  // a broadcast of lane 0 (0 + x would cost an add: it is not x for -0)
   const vfloat v = {x};
-  return __builtin_shuffle(v, vint{});
+  return broadcast_lane0(v, std::make_index_sequence<kPacketLanes>{});
 }
 inline vfloat abs(vfloat x) { return (vfloat)((vint)x & 0x7fffffff); }
 inline vint sign_bits(vfloat x) { return (vint)x & static_cast<std::int32_t>(0x80000000u); }
 inline vfloat flip(vfloat x, vint sign) { return (vfloat)((vint)x ^ sign); }
 // Horizontal reductions by log2(lanes) butterfly shuffles with compile-time lane indices.
-template <std::size_t... I>
-constexpr vint lane_xor(int s, std::index_sequence<I...>) { return vint{static_cast<std::int32_t>(I ^ s)...}; }
 template <std::size_t... I>
 constexpr vint lane_bits(std::index_sequence<I...>) { return vint{static_cast<std::int32_t>(1u << I)...}; }
 using Lanes = std::make_index_sequence<kPacketLanes>;
@@ -55,8 +60,7 @@ V butterfly(V x, Op op) {
   if constexpr (S == 0) {
     return x;
   } else {
-    constexpr vint idx = lane_xor(S, Lanes{});
-    return butterfly<S / 2>(op(x, __builtin_shuffle(x, idx)), op);
+    return butterfly<S / 2>(op(x, swap_lanes<S>(x, Lanes{})), op);
   }
 }
 // Bit i set where lane i of the comparison mask m is true (all ones).
