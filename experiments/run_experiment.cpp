@@ -43,7 +43,7 @@ const std::vector<std::string> kColumns = {
     "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes",
     "rss_peak_bytes",
     // image error, and its decomposition
-    "rmse", "relmse", "relmse_trimmed", "bias", "smape", "noise_relmse", "converged_relmse", "store_image_relmse",
+    "rmse", "relmse", "relmse_trimmed", "bias", "smape", "black_pixels", "noise_relmse", "converged_relmse", "store_image_relmse",
     // store error at fixed points, also by distance to other geometry in kernel radii
     "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior", "store_bias_edges", "store_points",
     "store_unreachable", "store_leak", "store_relmse_r0_1", "store_relmse_r1_3", "store_relmse_r3_", "store_bias_r0_1",
@@ -256,6 +256,7 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
       row["relmse_trimmed"] = fmt(err.relmse_trimmed);
       row["bias"] = fmt(err.bias);
       row["smape"] = fmt(err.smape);
+      row["black_pixels"] = std::to_string(black_where_lit(r.image, *s.reference, f, s.mask));
       if (r.converged.width > 0) {
         // relMSE ~ store error + noise + reference noise (metrics.h, decompose_error).
         const ErrorDecomposition d = decompose_error(scaled, downscale(r.other_seed, f),

@@ -26,6 +26,21 @@ TEST(Metrics, IdenticalImagesHaveZeroErrorAndBias) {
   EXPECT_EQ(e.pixels, 64u);
 }
 
+TEST(Metrics, BlackPixelsCountOnlyWhereTheReferenceIsLitAndUnmasked) {
+  Image img = constant(8, 8, Rgb(0.2f));
+  Image ref = constant(4, 4, Rgb(0.2f));
+  ref.at(3, 3) = Rgb(0.0f);      // black in the reference too: not counted
+  img.at(6, 6) = img.at(7, 7) = Rgb(0.0f);
+  img.at(0, 0) = Rgb(0.0f);      // lit reference pixel (0, 0): counted
+  img.at(2, 0) = Rgb(0.0f, 0.0f, 1e-30f);  // not exactly black: not counted
+  img.at(4, 0) = Rgb(0.0f);      // reference pixel (2, 0) masked: not counted
+  std::vector<std::uint8_t> mask(16, 0);
+  mask[2] = 1;
+  EXPECT_EQ(black_where_lit(img, ref, 2, mask), 1u);
+  EXPECT_EQ(black_where_lit(img, ref, 2), 2u);
+  EXPECT_THROW(black_where_lit(img, ref, 3), std::invalid_argument);
+}
+
 TEST(Metrics, UniformTenPercentExcessGivesTheClosedFormRelMseAndBias) {
   // x = 1.1 r, r constant: term = (0.1 r)^2 / (r^2 + 0.01 r^2) = 0.01 / 1.01; bias = +0.1.
   const Image ref = constant(10, 10, Rgb(2.0f));

@@ -99,6 +99,17 @@ TEST(OctreeFiltered, AnswersBesideTheSurfaceWhereNearestIsBlackButNeverTheWrongS
   EXPECT_LT(answer, 1.5f * near_edge);
   EXPECT_EQ(luminance(filtered.irradiance(inside, vec3(0, -1, 0))), 0.0f);  // the unlit, unvoxelized side
   EXPECT_EQ(luminance(filtered.irradiance(vec3(0, y + 3 * side, 0), vec3(0, 1, 0))), 0.0f);  // off the surface
+  // A query normal 10 degrees off every voxel's with query_cos = cos 8 degrees (as where a cell's
+  // average normal disagrees with its triangles): nearest is black, filtered takes the voxel
+  // facing the query's side.
+  const vec3 tilted(std::sin(glm::radians(10.0f)), std::cos(glm::radians(10.0f)), 0.0f);
+  OctreeSplatStore strict_nearest, strict_filtered;
+  p.query_cos = std::cos(glm::radians(8.0f));
+  strict_nearest.build(scene, photons, p);
+  p.lookup = "filtered";
+  strict_filtered.build(scene, photons, p);
+  EXPECT_EQ(luminance(strict_nearest.irradiance(inside, tilted)), 0.0f);
+  EXPECT_GT(luminance(strict_filtered.irradiance(inside, tilted)), 0.5f * near_edge);
 }
 
 TEST(OctreeFiltered, BatchEqualsSingleAndThreadCountsAgreeBitForBit) {

@@ -103,4 +103,18 @@ ImageError image_error(const Image& img, const Image& ref, const std::vector<std
   return e;
 }
 
+std::size_t black_where_lit(const Image& img, const Image& ref, int f, const std::vector<std::uint8_t>& mask) {
+  if (f < 1 || img.width != ref.width * f || img.height != ref.height * f)
+    throw std::invalid_argument("black_where_lit: image is not the reference's size times " + std::to_string(f));
+  std::size_t count = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::size_t r = static_cast<std::size_t>(y / f) * ref.width + static_cast<std::size_t>(x / f);
+      if (!mask.empty() && mask[r]) continue;
+      const Rgb a = img.at(x, y), b = ref.pixels[r];
+      count += a.r == 0 && a.g == 0 && a.b == 0 && (b.r > 0 || b.g > 0 || b.b > 0);
+    }
+  return count;
+}
+
 }  // namespace octgi

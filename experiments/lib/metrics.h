@@ -38,6 +38,10 @@ struct ImageError : RelativeError {
 
 // mask[i] != 0 excludes pixel i (empty mask: compare all). Sizes must match (else throws).
 ImageError image_error(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask = {});
+// Pixels of img that are exactly black where the reference is not: img at f times the
+// reference's resolution (pixel (x, y) against reference pixel (x / f, y / f)); masked
+// reference pixels (emitters) are left out. A lookup that finds no voxel shows here.
+std::size_t black_where_lit(const Image& img, const Image& ref, int f, const std::vector<std::uint8_t>& mask = {});
 
 // Noise measured from two independent estimates a and b of the same image: the mean over
 // unmasked samples of weight (a - b)^2 / (ref^2 + eps), eps as in relMSE (from ref's mean).
