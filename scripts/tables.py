@@ -287,6 +287,24 @@ def main():
         missing("Store error by distance to edges, over photon seeds", "boundary bias harder to fight for the octree",
                 "hard_cases/store_error.csv")
 
+    # Direct visualization on Figure 1's setup, octree_splat's lookups (the paper's nearest voxel
+    # against the filtered one, with the crease-safe splat and the adaptive filter), over seeds.
+    look = rows("octree_lookup/runs.csv")
+    if look:
+        by = {}
+        for r in look:
+            by.setdefault((r["store"], r["params"]), []).append(r)
+        for (store, params), rs in by.items():
+            rel = [float(r["relmse"]) for r in rs]
+            m, h = mean_ci(rel)
+            black = [int(r["black_pixels"]) for r in rs if r.get("black_pixels")]
+            add(f"Direct visualization, {store} {params}, {len(rs)} seeds (Figure 1's setup)",
+                "black specks, voxel blocks, crease strip (Figure 1)" if store == "octree_splat" else "-",
+                f"relMSE {f(m, 4)} +- {f(h, 2)}, black pixels where the reference is lit: {black}, "
+                f"visualization {min(float(r['render_s']) for r in rs):.3f} s", "-", "octree_lookup/runs.csv")
+    else:
+        missing("Direct visualization with octree_splat's lookups", "black specks (Figure 1)", "octree_lookup/runs.csv")
+
     mem = rows("memory_scaling/runs.csv")
     if mem:
         for store in sorted({r["store"] for r in mem}):
