@@ -43,7 +43,7 @@ const std::vector<std::string> kColumns = {
     "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes",
     "rss_peak_bytes",
     // image error, and its decomposition
-    "rmse", "relmse", "relmse_trimmed", "bias", "smape", "black_pixels", "noise_relmse", "converged_relmse", "store_image_relmse",
+    "rmse", "relmse", "relmse_trimmed", "bias", "smape", "black_pixels", "error_map", "noise_relmse", "converged_relmse", "store_image_relmse",
     // store error at fixed points, also by distance to other geometry in kernel radii
     "store_relmse", "store_relmse_trimmed", "store_bias", "store_bias_interior", "store_bias_edges", "store_points",
     "store_unreachable", "store_leak", "store_relmse_r0_1", "store_relmse_r1_3", "store_relmse_r3_", "store_bias_r0_1",
@@ -244,7 +244,13 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   std::map<std::string, std::string> row;
   if (r.image.width > 0) {
     const std::string stem = "images/" + std::to_string(run.index) + "_" + run.store;
-    write_exr(r.image, s.out + "/" + stem + ".exr");
+    // Provenance in the file itself (exrheader shows it): the image stays explained when copied.
+    write_exr(r.image, s.out + "/" + stem + ".exr",
+              {{"octgi_commit", s.commit}, {"octgi_scene", cfg.scene_path}, {"octgi_config", cfg.path},
+               {"octgi_experiment", cfg.name}, {"octgi_store", run.store}, {"octgi_params", run.params_text},
+               {"octgi_seed", std::to_string(run.seed)}, {"octgi_spp", std::to_string(run.spp)},
+               {"octgi_gather_rays", std::to_string(run.gather_rays)}, {"octgi_photons_emitted", std::to_string(run.emitted)},
+               {"octgi_render_mode", std::string(render_mode_name(cfg.render))}, {"octgi_run_index", std::to_string(run.index)}});
     write_png(r.image, s.out + "/" + stem + ".png");
     row["image"] = stem + ".png";
     if (s.reference) {
@@ -257,6 +263,10 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
       row["bias"] = fmt(err.bias);
       row["smape"] = fmt(err.smape);
       row["black_pixels"] = std::to_string(black_where_lit(r.image, *s.reference, f, s.mask));
+      if (cfg.error_map) {
+        write_png(error_map(scaled, *s.reference, s.mask), s.out + "/" + stem + "_error.png");
+        row["error_map"] = stem + "_error.png";
+      }
       if (r.converged.width > 0) {
         // relMSE ~ store error + noise + reference noise (metrics.h, decompose_error).
         const ErrorDecomposition d = decompose_error(scaled, downscale(r.other_seed, f),

@@ -47,8 +47,8 @@ TEST(CommandLine, HelpExitsZeroAndAnUnknownFlagTwo) {
 // so a scene that does not exist proves nothing was loaded), an unknown flag and a bad number.
 TEST(CommandLine, EveryToolRefusesBadFlagsWithOneLineAndAnswersHelpAtOnce) {
   const std::string dir = test::temp_dir();
-  for (const std::string tool : {"render", "run_experiment", "bench_stores", "bench_tracers"}) {
-    const std::string no_scene = tool == "render" || tool == "run_experiment" ? "" : " --scene /nonexistent.toml";
+  for (const std::string tool : {"render", "run_experiment", "bench_stores", "bench_tracers", "octgi_diff"}) {
+    const std::string no_scene = tool.rfind("bench_", 0) == 0 ? " --scene /nonexistent.toml" : "";
     const test::ToolResult help = test::run_tool(tool, "--help" + no_scene, dir);
     EXPECT_EQ(help.code, 0) << tool << ": " << help.err;
     EXPECT_NE(help.out.find("Usage: " + tool), std::string::npos) << tool << ": " << help.out;

@@ -4,8 +4,11 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
+#include "experiments/lib/provenance.h"
+#include "experiments/render/image_io.h"
 #include "tests/test_util.h"
 
 namespace octgi {
@@ -217,8 +220,34 @@ TEST(RunExperiment, MergedShardsEqualTheSingleRunExceptTimes) {
                                           "rss_before_bytes", "rss_peak_bytes"};  // measured, not computed
   for (std::size_t c = 0; c < a[0].size(); ++c) {
     if (std::find(times.begin(), times.end(), a[0][c]) != times.end()) continue;
-    for (std::size_t r = 1; r < a.size(); ++r) EXPECT_EQ(a[r][c], b[r][c]) << "column " << a[0][c] << " row " << r;
+    for (std::size_t r = 1; r < a.size(); ++r) {
+      if (a[0][c] == "image") {  // rewritten to resolve from merged.csv's folder, to the same file name
+        EXPECT_TRUE(std::filesystem::exists(dir + "/" + b[r][c])) << b[r][c];
+        EXPECT_EQ(std::filesystem::path(a[r][c]).filename(), std::filesystem::path(b[r][c]).filename());
+        EXPECT_EQ(b[r][c].substr(0, 3), r % 2 ? "s0/" : "s1/") << b[r][c];
+        continue;
+      }
+      EXPECT_EQ(a[r][c], b[r][c]) << "column " << a[0][c] << " row " << r;
+    }
   }
+}
+
+TEST(RunExperiment, EveryExrCarriesItsProvenance) {
+  const std::string dir = test::temp_dir();
+  const std::string cfg = test::write_file(dir, "c.toml", config_text("[[run]]\nstore = \"kd_knn\"\nparams = { k = 12 }\n"));
+  ASSERT_EQ(run_tool(cfg + " --set render.error_map=true --out " + dir + "/out", dir).code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/images/0_kd_knn_error.png"));
+  const auto csv = test::read_csv(dir + "/out/runs.csv");
+  EXPECT_EQ(csv[1][test::column(csv[0], "error_map")], "images/0_kd_knn_error.png");
+  std::map<std::string, std::string> attr;
+  for (const auto& [k, v] : read_exr_attributes(dir + "/out/images/0_kd_knn.exr")) attr[k] = v;
+  EXPECT_EQ(attr["octgi_store"], "kd_knn");
+  EXPECT_EQ(attr["octgi_params"], "k=12");
+  EXPECT_EQ(attr["octgi_seed"], "3");
+  EXPECT_EQ(attr["octgi_spp"], "1");
+  EXPECT_EQ(attr["octgi_config"], cfg);
+  EXPECT_EQ(attr["octgi_scene"], test::scene_path("cornell"));
+  EXPECT_EQ(attr["octgi_commit"], source_commit());
 }
 
 }  // namespace

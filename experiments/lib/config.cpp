@@ -151,7 +151,7 @@ std::vector<int> integers(const TomlInput& in, const toml::node& n, const std::s
 
 void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig& c) {
   if (const toml::table* r = root["render"].as_table()) {
-    in.only(*r, {"mode", "width", "height", "spp", "gather_rays", "direct_samples"}, "render");
+    in.only(*r, {"mode", "width", "height", "spp", "gather_rays", "direct_samples", "error_map"}, "render");
     if (const toml::node* n = r->get("mode")) {
       const std::string m = in.string(*n, "render.mode");
       if (m == "direct_visualization") c.render = RenderKind::direct_visualization;
@@ -167,6 +167,7 @@ void read_render(const TomlInput& in, const toml::table& root, ExperimentConfig&
     c.spp = c.spp_list.front();
     c.gather_rays = c.gather_rays_list.front();
     if (const toml::node* n = r->get("direct_samples")) c.direct_samples = static_cast<int>(in.integer(*n, "render.direct_samples", 0, 1 << 16));
+    if (const toml::node* n = r->get("error_map")) c.error_map = in.boolean(*n, "render.error_map");
   }
   if (const toml::table* r = root["reference"].as_table()) {
     in.only(*r, {"enabled", "spp", "downscale"}, "reference");

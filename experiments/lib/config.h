@@ -35,6 +35,7 @@ struct ExperimentConfig {
   std::vector<std::uint64_t> seeds{1};  // `seed = [1, 2, 3, 4]`: every run once per seed (intervals)
   int threads = 0;
   RenderKind render = RenderKind::direct_visualization;
+  bool error_map = false;  // [render] error_map: a false-colour error map beside each image (metrics.h)
   int width = 0, height = 0, spp = 1, gather_rays = 64, direct_samples = 1;  // spp, gather_rays: the first
   std::vector<int> spp_list{1}, gather_rays_list{64};  // [render] spp / gather_rays may be lists: swept
   bool reference_enabled = true;

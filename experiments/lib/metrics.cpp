@@ -103,6 +103,37 @@ ImageError image_error(const Image& img, const Image& ref, const std::vector<std
   return e;
 }
 
+Image error_map(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask) {
+  if (img.width != ref.width || img.height != ref.height) throw std::invalid_argument("error_map: image sizes differ");
+  double mean = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < ref.pixels.size(); ++i)
+    if (mask.empty() || !mask[i]) mean += ref.pixels[i].r + ref.pixels[i].g + ref.pixels[i].b, count += 3;
+  const double eps = relmse_eps(count ? mean / static_cast<double>(count) : 0.0);
+  // Ramp stops (sRGB), evenly spaced over log10(term) in [-4, 0].
+  static const float stops[5][3] = {{0, 0, 0}, {0.1f, 0.2f, 0.9f}, {0.9f, 0.1f, 0.1f}, {1.0f, 0.85f, 0.1f}, {1, 1, 1}};
+  auto linear = [](float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); };
+  Image out(img.width, img.height);
+  for (std::size_t i = 0; i < img.pixels.size(); ++i) {
+    if (!mask.empty() && mask[i]) {
+      out.pixels[i] = Rgb(linear(0.5f));
+      continue;
+    }
+    double term = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double d = static_cast<double>(img.pixels[i][c]) - ref.pixels[i][c], r = ref.pixels[i][c];
+      const double denom = r * r + eps;
+      term += denom > 0 ? d * d / denom : (d == 0 ? 0.0 : 1.0);
+    }
+    term /= 3;
+    const double u = std::clamp((std::log10(std::max(term, 1e-12)) + 4.0) / 4.0, 0.0, 1.0) * 4.0;
+    const int k = std::min(3, static_cast<int>(u));
+    const float a = static_cast<float>(u - k);
+    for (int c = 0; c < 3; ++c) out.pixels[i][c] = linear(stops[k][c] * (1 - a) + stops[k + 1][c] * a);
+  }
+  return out;
+}
+
 std::size_t black_where_lit(const Image& img, const Image& ref, int f, const std::vector<std::uint8_t>& mask) {
   if (f < 1 || img.width != ref.width * f || img.height != ref.height * f)
     throw std::invalid_argument("black_where_lit: image is not the reference's size times " + std::to_string(f));

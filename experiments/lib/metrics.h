@@ -38,6 +38,10 @@ struct ImageError : RelativeError {
 
 // mask[i] != 0 excludes pixel i (empty mask: compare all). Sizes must match (else throws).
 ImageError image_error(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask = {});
+// A false-colour map of img's error against ref, pixel by pixel: the pixel's relMSE term (the
+// definition above, channel mean, eps from ref's mean) on a log scale, 1e-4 (black) through blue,
+// red and yellow to 1 and above (white); masked pixels grey. Linear values, for write_png.
+Image error_map(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask = {});
 // Pixels of img that are exactly black where the reference is not: img at f times the
 // reference's resolution (pixel (x, y) against reference pixel (x / f, y / f)); masked
 // reference pixels (emitters) are left out. A lookup that finds no voxel shows here.
