@@ -49,6 +49,50 @@ class IncompleteSweeps(unittest.TestCase):
         self.assertFalse(os.path.exists(out))
 
 
+class GenericPlot(unittest.TestCase):
+    """scripts/plot.py on a folder it has never seen: expressions over columns and detail keys."""
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "plot.py")
+
+    def folder(self):
+        d = tempfile.mkdtemp(prefix="octgi_plot_")
+        with open(os.path.join(d, "runs.csv"), "w") as f:
+            f.write("store,seed,quick,x,render_s,build_s,detail\n"
+                    "a,1,0,1,2.0,1.0,splat_s=0.5\na,2,0,1,4.0,1.0,splat_s=0.5\nb,1,0,2,1.0,0.5,splat_s=0.25\n")
+        return d
+
+    def run_plot(self, *args):
+        return subprocess.run(["/usr/bin/python3", self.script, *args], capture_output=True, text=True)
+
+    def test_expressions_of_columns_and_detail_keys(self):
+        sys.path.insert(0, os.path.dirname(self.script))
+        import plot  # noqa: E402
+        row = {"render_s": "2.0", "build_s": "1.0", "relmse": "", "detail": "splat_s=0.5;voxels=10"}
+        self.assertEqual(plot.evaluate("render_s+build_s", row), 3.0)
+        self.assertEqual(plot.evaluate("1e3*voxels/splat_s", row), 20000.0)
+        self.assertIsNone(plot.evaluate("relmse", row))  # empty cell: no point, not 0
+        self.assertIsNone(plot.evaluate("render_s/(build_s-1)", row))
+
+    def test_writes_a_png_for_an_unseen_folder(self):
+        d = self.folder()
+        out = os.path.join(d, "p.png")
+        r = self.run_plot(d, "--x", "x", "--y", "render_s+build_s", "--hue", "store", "--pareto", "--out", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.getsize(out) > 1000)
+
+    def test_refuses_unknown_columns_code_and_unfinished_folders(self):
+        d = self.folder()
+        out = os.path.join(d, "p.png")
+        r = self.run_plot(d, "--x", "nosuch", "--y", "render_s", "--out", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("no column or detail key nosuch", r.stderr)
+        r = self.run_plot(d, "--x", "x", "--y", "__import__('os')", "--out", out)
+        self.assertEqual(r.returncode, 2)
+        open(os.path.join(d, "runs.incomplete"), "w").write("status = running\n")
+        r = self.run_plot(d, "--x", "x", "--y", "render_s", "--out", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertFalse(os.path.exists(out))
+
+
 class Intervals(unittest.TestCase):
     def test_mean_ci_matches_the_t_interval(self):
         mean, half = R.mean_ci([1.0, 2.0, 3.0, 4.0])
