@@ -304,11 +304,13 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
         row["store_bias_" + bin] = se.bins[b].samples ? fmt(se.bins[b].bias) : "";
         row["store_points_" + bin] = std::to_string(se.bins[b].samples);
       }
-      row["store_relmse"] = fmt(se.reachable.relmse);
-      row["store_relmse_trimmed"] = fmt(se.reachable.relmse_trimmed);
-      row["store_bias"] = fmt(se.reachable.bias);
-      row["store_bias_interior"] = fmt(se.bias_interior);
-      row["store_bias_edges"] = fmt(se.bias_edges);
+      // No lit reference point (a light shut in a closed mesh): no error to state, not a perfect 0.
+      const bool any = se.reachable.samples > 0;
+      row["store_relmse"] = any ? fmt(se.reachable.relmse) : "";
+      row["store_relmse_trimmed"] = any ? fmt(se.reachable.relmse_trimmed) : "";
+      row["store_bias"] = any ? fmt(se.reachable.bias) : "";
+      row["store_bias_interior"] = any ? fmt(se.bias_interior) : "";
+      row["store_bias_edges"] = any ? fmt(se.bias_edges) : "";
       row["store_points"] = std::to_string(se.reachable.samples);
       row["store_unreachable"] = std::to_string(se.unreachable);
       row["store_leak"] = fmt(se.leak);

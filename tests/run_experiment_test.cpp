@@ -232,6 +232,31 @@ TEST(RunExperiment, MergedShardsEqualTheSingleRunExceptTimes) {
   }
 }
 
+// Issue 16 item 8: a point light shut in a closed box; every reference point outside is dark.
+TEST(RunExperiment, AllDarkReferencePointsLeaveStoreErrorEmptyNotNan) {
+  const std::string dir = test::temp_dir();
+  // Floor, and a closed box whose faces all face out: every reference point (one per face side
+  // its normal gives) is outside the box, so dark.
+  const std::string obj =
+      "v 0 0 0\nv 10 0 0\nv 10 0 10\nv 0 0 10\nf 1 3 2\nf 1 4 3\n"
+      "v 4 0.5 4\nv 6 0.5 4\nv 6 0.5 6\nv 4 0.5 6\nv 4 2.5 4\nv 6 2.5 4\nv 6 2.5 6\nv 4 2.5 6\n"
+      "f 5 6 7\nf 5 7 8\nf 9 11 10\nf 9 12 11\nf 5 10 6\nf 5 9 10\nf 6 11 7\nf 6 10 11\nf 7 12 8\nf 7 11 12\n"
+      "f 8 9 5\nf 8 12 9\n";
+  test::write_file(dir, "dark.obj", obj);
+  const std::string scene = test::write_file(dir, "dark.toml",
+      "[camera]\neye = [5.0, 5.0, -10.0]\nlook_at = [5.0, 0.0, 5.0]\nfov = 40.0\nresolution = [16, 16]\n"
+      "[[material]]\nname = \"w\"\n[[mesh]]\nfile = \"dark.obj\"\nmaterial = \"w\"\n"
+      "[[point_light]]\nposition = [5.0, 1.5, 5.0]\nintensity = [10.0, 10.0, 10.0]\n");
+  const std::string cfg = test::write_file(dir, "c.toml", config_text("[store_error]\npoints = 32\nsamples = 16\n"
+                                                                      "[[run]]\nstore = \"kd_knn\"\n", scene));
+  ASSERT_EQ(run_tool(cfg + " --out " + dir + "/out", dir).code, 0);
+  const auto csv = test::read_csv(dir + "/out/runs.csv");
+  EXPECT_EQ(csv[1][test::column(csv[0], "store_points")], "0");
+  EXPECT_EQ(csv[1][test::column(csv[0], "store_unreachable")], "32");
+  for (const char* col : {"store_relmse", "store_bias", "store_bias_edges"}) EXPECT_EQ(csv[1][test::column(csv[0], col)], "") << col;
+  for (const auto& cell : csv[1]) EXPECT_EQ(cell.find("nan"), std::string::npos) << cell;
+}
+
 TEST(RunExperiment, EveryExrCarriesItsProvenance) {
   const std::string dir = test::temp_dir();
   const std::string cfg = test::write_file(dir, "c.toml", config_text("[[run]]\nstore = \"kd_knn\"\nparams = { k = 12 }\n"));
