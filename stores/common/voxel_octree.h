@@ -150,6 +150,67 @@ class VoxelOctree {
     }
   }
 
+  // Leaf entries of n query points with up to 32 descents in flight, each advanced one
+  // prefetched level per visit and refilled with the next query when it finishes (Kocberber et
+  // al. 2015, "asynchronous memory access chaining"): about 32 independent misses in flight
+  // instead of one. position(i) gives point i; when a descent reaches its leaf, prefetch(entry)
+  // may prefetch the leaf's voxels, and on the next visit done(i, entry) takes the answer (entry
+  // 0: outside the cube or empty). Each i is done exactly once; the order is not i's.
+  // Shared by octree_splat and kd_to_octree, so their query times compare fills, not code.
+  template <class Position, class Prefetch, class Done>
+  void leaf_entries_batched(std::size_t n, Position&& position, Prefetch&& prefetch, Done&& done) const {
+    constexpr int kSlots = 32;
+    const int below_top = depth_ - top_level_;
+    struct Slot {
+      std::uint32_t cell[3];
+      std::uint32_t entry;
+      int left;  // levels below `entry` still to descend; -1: the top table is still to read
+      std::size_t query;
+    } slot[kSlots];
+    std::size_t next = 0;
+    auto start = [&](Slot& s) {  // the next query inside the cube into s (outside ones done at once)
+      for (; next < n; ++next) {
+        if (!cell_of(position(next), s.cell)) {
+          done(next, 0u);
+          continue;
+        }
+        __builtin_prefetch(top_slot(s.cell));
+        s.left = -1;
+        s.query = next++;
+        return true;
+      }
+      return false;
+    };
+    int active = 0;
+    while (active < kSlots && start(slot[active])) ++active;
+    while (active > 0) {
+      for (int k = 0; k < active;) {
+        Slot& s = slot[k];
+        bool finished = false;
+        if (s.left < 0) {
+          s.entry = *top_slot(s.cell);
+          s.left = below_top;
+        } else if (s.left > 0) {
+          --s.left;
+          s.entry = nodes_[s.entry + octant_of(s.cell, s.left)];
+        } else {
+          done(s.query, s.entry);
+          finished = true;
+        }
+        if (!finished && s.entry == 0) {
+          done(s.query, 0u);
+          finished = true;
+        }
+        if (!finished) {
+          if (s.left > 0) __builtin_prefetch(nodes_.data() + s.entry);
+          else prefetch(s.entry);
+        }
+        if (finished && !start(s)) s = slot[--active];  // k now holds the last slot, visited next
+        else ++k;
+      }
+    }
+  }
+
   // Integer leaf range of the axis-aligned box [p - r, p + r], clamped; false if disjoint.
   bool range_of(const vec3& p, float r, std::uint32_t lo[3], std::uint32_t hi[3]) const {
     const float lim = static_cast<float>((1u << depth_) - 1);

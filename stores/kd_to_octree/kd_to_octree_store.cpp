@@ -87,6 +87,26 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
 }
 
 Rgb KdToOctreeStore::irradiance(const vec3& x, const vec3& n) const {
+  return answer(octree_.leaf_entry(x), x, n);
+}
+
+void KdToOctreeStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
+  octree_.leaf_entries_batched(
+      n, [&](std::size_t i) -> const vec3& { return q[i].position; },
+      [&](std::uint32_t entry) { __builtin_prefetch(voxels_.data() + VoxelOctree::first_voxel(entry)); },
+      [&](std::size_t i, std::uint32_t entry) { out[i] = answer(entry, q[i].position, q[i].normal); });
+}
+
+// The leaf's matching filled voxel (found by octree_splat's descent, the shared fast path), else
+// the MIP fallback along x's path from the root.
+Rgb KdToOctreeStore::answer(std::uint32_t leaf, const vec3& x, const vec3& n) const {
+  if (leaf != 0)
+    if (const Voxel* vox = match(leaf, n)) return vox->irradiance;
+  if (!fallback_) return Rgb(0.0f);
+  return mip_fallback(x, n);
+}
+
+Rgb KdToOctreeStore::mip_fallback(const vec3& x, const vec3& n) const {
   std::uint32_t c[3];
   if (!octree_.cell_of(x, c)) return Rgb(0.0f);
   const auto& nodes = octree_.nodes();
@@ -98,13 +118,9 @@ Rgb KdToOctreeStore::irradiance(const vec3& x, const vec3& n) const {
     const std::uint32_t v = nodes[slot];
     if (v == 0) break;
     path[depth++] = slot;
-    if (shift == 0) {
-      if (const Voxel* vox = match(v, n)) return vox->irradiance;
-      break;
-    }
+    if (shift == 0) break;  // the leaf itself had no match (answer() looked)
     block = v;
   }
-  if (!fallback_) return Rgb(0.0f);
   // Deepest ancestor (interior node on the path) with a matching filled voxel.
   for (int i = depth - 1; i >= 0; --i) {
     const std::uint32_t e = mip_entry_[path[i]];

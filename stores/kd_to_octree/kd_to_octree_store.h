@@ -6,7 +6,11 @@
 // of its subtree, clustered by the same 45-degree rule. A query descends like octree_splat; with
 // mip_fallback, a leaf voxel of weight 0 (no estimate) falls back to the deepest ancestor voxel
 // of matching normal that has weight, the "filtered across levels" lookup.
-// Build: kd_knn balance + one k-NN estimate per voxel + one pass per level. Query: O(D).
+// Queries find their leaf exactly as octree_splat's do (the dense top table, then D - T block
+// reads; batched: 32 pipelined descents, VoxelOctree::leaf_entries_batched), so the two stores'
+// query times compare their fills, not their code; only a leaf without a matching filled voxel
+// walks the path again for the MIP fallback.
+// Build: kd_knn balance + one k-NN estimate per voxel + one pass per level. Query: O(D - T).
 #pragma once
 #include "stores/irradiance_store.h"
 #include "stores/kd_knn/kd_knn_store.h"
@@ -39,6 +43,8 @@ class KdToOctreeStore {
 
   BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
   Rgb irradiance(const vec3& x, const vec3& n) const;
+  // octree_splat's batched descents (VoxelOctree::leaf_entries_batched); the same answers.
+  void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
     return octree_.node_count() * 4 + mip_entry_.size() * 4 + voxels_.size() * sizeof(Voxel);
   }
@@ -50,6 +56,8 @@ class KdToOctreeStore {
     Rgb irradiance;
     float weight;
   };
+  Rgb answer(std::uint32_t leaf, const vec3& x, const vec3& n) const;
+  Rgb mip_fallback(const vec3& x, const vec3& n) const;
   const Voxel* match(std::uint32_t entry, const vec3& n) const {
     const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
     for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
@@ -63,6 +71,6 @@ class KdToOctreeStore {
   bool fallback_ = true;
 };
 
-static_assert(IrradianceStore<KdToOctreeStore>);
+static_assert(IrradianceStore<KdToOctreeStore> && BatchIrradianceStore<KdToOctreeStore>);
 
 }  // namespace octgi

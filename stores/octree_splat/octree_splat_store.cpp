@@ -349,11 +349,7 @@ BuildStats OctreeSplatStore::finish() {
   return s;
 }
 
-// Queries move through kSlots descents in flight, one memory step per visit (read the entry
-// prefetched on the previous visit, prefetch what it points to); a finished descent takes the
-// next query at once (Kocberber et al. 2015, "asynchronous memory access chaining"). Unlike 16
-// queries in lock step, the pipeline never drains between groups, so about kSlots misses stay
-// in flight.
+// Batched descents: VoxelOctree::leaf_entries_batched (32 in flight, shared with kd_to_octree).
 // index = hash: all slot reads of a chunk issued before the first is used, then all voxel-list
 // reads: two rounds of independent misses per chunk.
 void OctreeSplatStore::hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
@@ -384,58 +380,10 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
     hash_batch(q, out, n);
     return;
   }
-  constexpr int kSlots = 32;
-  const std::uint32_t* nodes = octree_.nodes().data();
-  const int below_top = octree_.depth() - octree_.top_level();
-  struct Slot {
-    std::uint32_t cell[3];
-    std::uint32_t entry;
-    int left;  // levels below `entry` still to descend; -1: the top table is still to read
-    std::uint32_t query;
-  } slot[kSlots];
-  std::size_t next = 0;
-  // Loads the next query inside the cube into s (outside queries are black at once).
-  auto start = [&](Slot& s) {
-    for (; next < n; ++next) {
-      if (!octree_.cell_of(q[next].position, s.cell)) {
-        out[next] = Rgb(0.0f);
-        continue;
-      }
-      __builtin_prefetch(octree_.top_slot(s.cell));
-      s.left = -1;
-      s.query = static_cast<std::uint32_t>(next++);
-      return true;
-    }
-    return false;
-  };
-  int active = 0;
-  while (active < kSlots && start(slot[active])) ++active;
-  while (active > 0) {
-    for (int k = 0; k < active;) {
-      Slot& s = slot[k];
-      bool done = false;
-      if (s.left < 0) {
-        s.entry = *octree_.top_slot(s.cell);
-        s.left = below_top;
-      } else if (s.left > 0) {
-        --s.left;
-        s.entry = nodes[s.entry + VoxelOctree::octant_of(s.cell, s.left)];
-      } else {
-        out[s.query] = lookup(s.entry, q[s.query].normal);
-        done = true;
-      }
-      if (!done && s.entry == 0) {
-        out[s.query] = Rgb(0.0f);
-        done = true;
-      }
-      if (!done) {
-        if (s.left > 0) __builtin_prefetch(nodes + s.entry);
-        else __builtin_prefetch(&cells_[VoxelOctree::first_voxel(s.entry)]);
-      }
-      if (done && !start(s)) s = slot[--active];  // k now holds the last slot, visited next
-      else ++k;
-    }
-  }
+  octree_.leaf_entries_batched(
+      n, [&](std::size_t i) -> const vec3& { return q[i].position; },
+      [&](std::uint32_t entry) { __builtin_prefetch(&cells_[VoxelOctree::first_voxel(entry)]); },
+      [&](std::size_t i, std::uint32_t entry) { out[i] = lookup(entry, q[i].normal); });
 }
 
 BuildStats OctreeSplatStore::build(const Scene& scene, const PhotonList& photons, const Params& params,
