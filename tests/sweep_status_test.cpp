@@ -39,6 +39,22 @@ TEST(SweepStatus, MarkStaysUntilTheLastRowAndSaysWhyAFailedSweepStopped) {
   EXPECT_FALSE(std::filesystem::exists(SweepStatus::mark_path(dir)));
 }
 
+// An output folder that cannot be made (its parent is a file): refused before any compute, one
+// line naming it. (A read-only folder cannot be tested as root, whom chmod does not stop; the
+// same first write refuses it.)
+TEST(SweepStatus, AnUnusableOutputFolderIsRefusedBeforeAnyCompute) {
+  const std::string dir = test::temp_dir();
+  test::write_file(dir, "file", "x");
+  EXPECT_THROW(SweepStatus(dir + "/file/out", "c.toml", 1), std::runtime_error);
+  const std::string cfg = test::write_file(dir, "c.toml", "experiment = \"t\"\nscene = \"" + test::scene_path("cornell_bunnies") +
+      "\"\nseed = 3\n[photons]\nemitted = 2000\n[render]\nmode = \"direct_visualization\"\nwidth = 16\nheight = 16\n"
+      "[reference]\nspp = 4\n[[run]]\nstore = \"kd_knn\"\n");
+  const test::ToolResult r = test::run_tool("run_experiment", cfg + " --out " + dir + "/file/out", dir);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("output folder " + dir + "/file/out: cannot create"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("triangles"), std::string::npos) << "the scene was loaded first: " << r.err;
+}
+
 TEST(SweepStatus, StartRemovesTempFilesOfDeadWritersOnly) {
   const std::string dir = test::temp_dir();
   const pid_t child = fork();
