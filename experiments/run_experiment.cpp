@@ -437,9 +437,7 @@ void run_sweep(Session& s, const ExperimentArgs& args, SweepStatus& status) {
   const std::string csv_path = s.out + "/runs.csv";
   std::printf("%-4s %-15s %-22s %9s %9s %8s %8s %8s %9s %10s %8s\n", "run", "store", "params", "emitted", "stored",
               "trace_s", "build_s", "render_s", "ns/query", "memory_MB", "relMSE");
-  std::size_t shard_runs = 0;
-  for (const ExpandedRun& r : cfg.runs) shard_runs += r.index % args.shards == args.shard;
-  Progress sweep("sweep", shard_runs, "runs");  // rate and ETA over the runs (terminals only)
+  Progress sweep("sweep", status.planned(), "runs");  // rate and ETA over the runs (terminals only)
   for (const ExpandedRun& run : cfg.runs) {
     if (run.index % args.shards != args.shard) continue;
     AnyStore any = make_store(run.store, run.params);

@@ -14,6 +14,7 @@ class SweepStatus {
   // Creates dir if needed, removes dead writers' temp files, writes the mark (throws
   // std::runtime_error naming the folder if it cannot be written).
   SweepStatus(std::string dir, std::string config, std::size_t planned_runs);
+  std::size_t planned() const { return planned_; }
   void run_done();                       // one more row written
   void failed(const std::string& why);   // the mark stays, saying why
   void complete();                       // every row written: the mark goes

@@ -19,9 +19,9 @@ namespace octgi {
 Rgb OctreeSplatStore::filtered_lookup(const vec3& x, const vec3& n) const {
   if (!finished_) return Rgb(0.0f);
   const float side = octree_.voxel_side();
+  std::uint32_t own[3];  // x's own cell
+  if (!octree_.cell_of(x, own)) return Rgb(0.0f);
   const vec3 f = (x - octree_.origin()) / side;  // leaf coordinates; centres at integer + 0.5
-  const float lim = static_cast<float>(1u << octree_.depth());
-  if (!(f.x >= 0.0f && f.y >= 0.0f && f.z >= 0.0f && f.x < lim && f.y < lim && f.z < lim)) return Rgb(0.0f);
   const big_vector<vec3>& plane_points = octree_.surface_points();
   const std::int64_t top = static_cast<std::int64_t>(1u << octree_.depth()) - 1;
   // The first voxel of cell c on x's surface (normal cosine above min_cos), or -1.
@@ -53,7 +53,7 @@ Rgb OctreeSplatStore::filtered_lookup(const vec3& x, const vec3& n) const {
   }
   if (weights > 0.0) return Rgb(sum / weights);
   // Fallback: the nearest voxel of x's surface (by its plane point) in the 27 cells around x's.
-  const std::int64_t cx = static_cast<std::int64_t>(f.x), cy = static_cast<std::int64_t>(f.y), cz = static_cast<std::int64_t>(f.z);
+  const std::int64_t cx = own[0], cy = own[1], cz = own[2];
   // A voxel whose average normal is more than acos(query_cos) from every triangle normal in it
   // (a cell where several orientations average out, on curved or creased meshes) fails the
   // normal test for every query there; the second pass takes any voxel facing x's side.

@@ -23,11 +23,5 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     rest = more;
   }
   const std::string path = octgi::fuzz::write("config.toml", text);
-  return octgi::fuzz::run_expecting_input_errors([&] {
-    try {
-      octgi::load_config(path, sets);
-    } catch (const std::invalid_argument& e) {  // ParamError outside load_config's translation
-      throw octgi::InputError(path, 0, "params", e.what());
-    }
-  });
+  return octgi::fuzz::run_expecting_input_errors([&] { octgi::load_config(path, sets); });
 }
