@@ -20,13 +20,16 @@ void expect_point_light(const test::ErrorSummary& e) {
 }
 
 TEST(OctreeAnalytic, OctreeSplatMatchesPointLightOverPlane) {
-  OctreeSplatStore s;
-  OctreeSplatParams p;
-  p.depth = 9;
-  p.filter_width = 0.15f;
-  auto e = test::point_light_error(s, p);
-  test::report("point light", "octree_splat/d9", e);
-  expect_point_light(e);
+  for (const char* index : {"octree", "packed"}) {
+    OctreeSplatStore s;
+    OctreeSplatParams p;
+    p.depth = 9;
+    p.filter_width = 0.15f;
+    p.index = index;
+    auto e = test::point_light_error(s, p);
+    test::report("point light", (std::string("octree_splat/d9/") + index).c_str(), e);
+    expect_point_light(e);
+  }
 }
 
 TEST(OctreeAnalytic, CellCentreDistanceBiasesIrradianceLow) {
@@ -45,13 +48,16 @@ TEST(OctreeAnalytic, CellCentreDistanceBiasesIrradianceLow) {
 }
 
 TEST(OctreeAnalytic, KdToOctreeMatchesPointLightOverPlane) {
-  KdToOctreeStore s;
-  KdToOctreeParams p;
-  p.depth = 9;
-  p.knn.k = 1000;
-  auto e = test::point_light_error(s, p);
-  test::report("point light", "kd_to_octree/d9", e);
-  expect_point_light(e);
+  for (const char* index : {"octree", "packed"}) {
+    KdToOctreeStore s;
+    KdToOctreeParams p;
+    p.depth = 9;
+    p.knn.k = 1000;
+    p.index = index;
+    auto e = test::point_light_error(s, p);
+    test::report("point light", (std::string("kd_to_octree/d9/") + index).c_str(), e);
+    expect_point_light(e);
+  }
 }
 
 TEST(OctreeAnalytic, OctreeStoresMatchFurnaceInteriorAndReportEdgeBias) {

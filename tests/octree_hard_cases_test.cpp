@@ -284,9 +284,12 @@ TEST(OctreeHardCases, BatchQueriesAnswerExactlyLikeSingleQueriesForAnyBatchSize)
   q.push_back({vec3(NAN, 0, 0), vec3(0, 1, 0)});
   q.push_back({vec3(1e30f, 0, 0), vec3(0, 1, 0)});
   for (std::size_t i = 0; i + 1 < q.size(); i += 97) std::swap(q[i], q[q.size() - 1 - i / 97]);  // mix them
-  for (int depth : {4, 8}) {  // top table is the whole tree at 4; three sparse levels below it at 8
+  for (int depth : {4, 8})  // top table is the whole tree at 4; three sparse levels below it at 8
+  for (const char* index : {"octree", "hash", "packed"}) {
+    SCOPED_TRACE(index);
     OctreeSplatParams p;
     p.depth = depth;
+    p.index = index;
     OctreeSplatStore s;
     s.build(scene, photons, p);
     std::vector<Rgb> single(q.size());

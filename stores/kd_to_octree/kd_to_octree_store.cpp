@@ -22,7 +22,7 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
     for (std::size_t i = b; i < e; ++i) {
       const vec3 nrm = octree_.normals()[i];
       const Rgb irr = knn.irradiance(octree_.surface_points()[i], nrm);
-      voxels_[i] = Voxel{nrm, irr, irr.r > 0 || irr.g > 0 || irr.b > 0 ? 1.0f : 0.0f};
+      voxels_[i] = Voxel{nrm, irr};
     }
   });
   auto t2 = std::chrono::steady_clock::now();
@@ -56,7 +56,7 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
     };
     if (level == octree_.depth()) {
       for (std::uint32_t i = VoxelOctree::first_voxel(v), e = i + VoxelOctree::voxel_run(v); i < e; ++i)
-        add(voxels_[i].normal, voxels_[i].irradiance, voxels_[i].weight);
+        add(voxels_[i].normal, voxels_[i].irradiance, voxels_[i].filled() ? 1.0 : 0.0);
       return;
     }
     std::vector<Cluster> child;
@@ -68,11 +68,13 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
     if (out.empty()) return;
     mip_entry_[slot] = ((static_cast<std::uint32_t>(voxels_.size()) + 1) << 3) | static_cast<std::uint32_t>(out.size() - 1);
     for (const Cluster& c : out)
-      voxels_.push_back(Voxel{glm::normalize(c.normal_sum), Rgb(c.weight > 0 ? c.irr_sum / c.weight : dvec3(0.0)),
-                              static_cast<float>(c.weight)});
+      voxels_.push_back(Voxel{glm::normalize(c.normal_sum), Rgb(c.weight > 0 ? c.irr_sum / c.weight : dvec3(0.0))});
   };
   std::vector<Cluster> scratch;
   for (std::uint32_t o = 0; o < 8; ++o) reduce(reduce, o, 1, scratch);
+  packed_ = params.index == "packed";
+  min_product_ = LeafAnswers::threshold(query_cos_);
+  if (packed_) answers_.build(octree_, [&](std::size_t i) { return std::pair(voxels_[i].normal, voxels_[i].irradiance); });
   auto t3 = std::chrono::steady_clock::now();
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   BuildStats s;
@@ -87,10 +89,16 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
 }
 
 Rgb KdToOctreeStore::irradiance(const vec3& x, const vec3& n) const {
+  if (packed_) return packed_answer(answers_.key_at(x), x, n);
   return answer(octree_.leaf_entry(x), x, n);
 }
 
 void KdToOctreeStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
+  if (packed_) {
+    answers_.for_each_key_batched(
+        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, std::uint64_t key) { out[i] = packed_answer(key, q[i].position, q[i].normal); });
+    return;
+  }
   octree_.leaf_entries_batched(
       n, [&](std::size_t i) -> const vec3& { return q[i].position; },
       [&](std::uint32_t entry) { __builtin_prefetch(voxels_.data() + VoxelOctree::first_voxel(entry)); },

@@ -9,11 +9,13 @@
 // Queries find their leaf exactly as octree_splat's do (the dense top table, then D - T block
 // reads; batched: 32 pipelined descents, VoxelOctree::leaf_entries_batched), so the two stores'
 // query times compare their fills, not their code; only a leaf without a matching filled voxel
-// walks the path again for the MIP fallback.
+// walks the path again for the MIP fallback. index = "packed": octree_splat's packed hash
+// (stores/common/leaf_answers.h) with the same layout and query code.
 // Build: kd_knn balance + one k-NN estimate per voxel + one pass per level. Query: O(D - T).
 #pragma once
 #include "stores/irradiance_store.h"
 #include "stores/kd_knn/kd_knn_store.h"
+#include "stores/common/leaf_answers.h"
 #include "stores/common/voxel_octree.h"
 
 namespace octgi {
@@ -24,6 +26,7 @@ struct KdToOctreeParams {
   bool two_sided = false;
   float query_cos = 0.7f;
   bool mip_fallback = true;
+  std::string index = "octree";
 
   template <class V>
   void visit(V& v) {
@@ -32,6 +35,13 @@ struct KdToOctreeParams {
     v("two_sided", two_sided, "voxels for both sides of every surface");
     v("query_cos", query_cos, "normal test at query time: minimum dot(voxel normal, query normal)", Range{-1, 1});
     v("mip_fallback", mip_fallback, "empty leaf voxels read the nearest filled ancestor level");
+    v("index", index, "how a query finds its leaf voxel: the octree's descent, or packed: octree_splat's hash "
+      "with each voxel's answer inline (stores/common/leaf_answers.h; the MIP fallback still descends)",
+      OneOf{{"octree", "packed"}});
+  }
+  void check() const {
+    if (index == "packed" && depth > LeafAnswers::kMaxDepth)
+      throw ParamError("index", 0, "parameter 'index' = packed needs depth <= " + std::to_string(LeafAnswers::kMaxDepth));
   }
 };
 
@@ -39,34 +49,50 @@ class KdToOctreeStore {
  public:
   using Params = KdToOctreeParams;
   static constexpr std::string_view name = "kd_to_octree";
-  static std::string engine(const Params& p) { return "depth" + std::to_string(p.depth); }
+  static std::string engine(const Params& p) { return "depth" + std::to_string(p.depth) + (p.index == "octree" ? "" : "_" + p.index); }
+  static std::vector<Params> bench_variants() {
+    std::vector<Params> out(2);
+    out[1].index = "packed";
+    return out;
+  }
 
   BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
   Rgb irradiance(const vec3& x, const vec3& n) const;
   // octree_splat's batched descents (VoxelOctree::leaf_entries_batched); the same answers.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
-    return octree_.node_count() * 4 + mip_entry_.size() * 4 + voxels_.size() * sizeof(Voxel);
+    return octree_.node_count() * 4 + mip_entry_.size() * 4 + voxels_.size() * sizeof(Voxel) +
+           (packed_ ? answers_.memory_bytes() : 0);
   }
   const VoxelOctree& octree() const { return octree_; }
 
  private:
+  // The query-time voxel, octree_splat's 24 bytes: a voxel is filled (weight > 0 in the MIP sums)
+  // exactly when its irradiance is not zero, so the weight is not stored.
   struct Voxel {
     vec3 normal;
     Rgb irradiance;
-    float weight;
+    bool filled() const { return irradiance.r > 0 || irradiance.g > 0 || irradiance.b > 0; }
   };
+  Rgb packed_answer(std::uint64_t key, const vec3& x, const vec3& n) const {
+    Rgb out(0.0f);
+    if (answers_.find<true>(key, LeafAnswers::quantize(n), min_product_, out)) return out;
+    return fallback_ ? mip_fallback(x, n) : out;
+  }
   Rgb answer(std::uint32_t leaf, const vec3& x, const vec3& n) const;
   Rgb mip_fallback(const vec3& x, const vec3& n) const;
   const Voxel* match(std::uint32_t entry, const vec3& n) const {
     const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
     for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
-      if (glm::dot(v[i].normal, n) > query_cos_ && v[i].weight > 0.0f) return v + i;
+      if (glm::dot(v[i].normal, n) > query_cos_ && v[i].filled()) return v + i;
     return nullptr;
   }
   VoxelOctree octree_;
   big_vector<Voxel> voxels_;           // leaf voxels first (leaf order), then MIP voxels
   big_vector<std::uint32_t> mip_entry_;  // per node slot: its subtree's averaged voxels (0: none)
+  LeafAnswers answers_;  // index = packed
+  bool packed_ = false;
+  std::int32_t min_product_ = 0;
   float query_cos_ = 0.7f;
   bool fallback_ = true;
 };

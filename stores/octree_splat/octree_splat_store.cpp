@@ -19,6 +19,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   threads_ = ctx.thread_count();
   vox_stats_ = octree_.build(scene, VoxelizeParams{params.depth, params.two_sided, threads_});
   use_hash_ = params.index == "hash";
+  packed_ = params.index == "packed";
   filtered_ = params.lookup == "filtered";
   if (use_hash_) hash_.build(octree_);
   const std::size_t n = octree_.voxel_count();
@@ -38,6 +39,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   const float width = params.filter_width > 0 ? params.filter_width : 2.0f * octree_.voxel_side();
   h_ = 0.5f * (width + octree_.voxel_side());
   query_cos_ = params.query_cos;
+  min_product_ = LeafAnswers::threshold(query_cos_);
   plane_tol2_ = params.crease == "plane" ? 0.25f * octree_.voxel_side() * octree_.voxel_side() : kInf;
   // Up to 512 regions to share among threads; one thread needs none. Each voxel still receives
   // its photons in photon order, so the sums are bit-identical for any region count.
@@ -332,6 +334,8 @@ BuildStats OctreeSplatStore::finish() {
     const dvec3 sum = cells_[i].accum;
     cells_[i].voxel = Voxel{normals[i], Rgb(sum)};
   }
+  if (packed_)
+    answers_.build(octree_, [&](std::size_t i) { return std::pair(cells_[i].voxel.normal, cells_[i].voxel.irradiance); });
   finished_ = true;
   const std::size_t accum_bytes = cells_.size() * sizeof(Cell) + center_points_.size() * sizeof(vec3);
   big_vector<vec3>().swap(center_points_);
@@ -378,6 +382,11 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
   }
   if (use_hash_) {
     hash_batch(q, out, n);
+    return;
+  }
+  if (packed_) {
+    answers_.for_each_key_batched(
+        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, std::uint64_t key) { out[i] = packed_lookup(key, q[i].normal); });
     return;
   }
   octree_.leaf_entries_batched(

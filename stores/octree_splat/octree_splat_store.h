@@ -29,14 +29,18 @@
 // index = "hash" (not the paper's) finds the leaf through a hash of leaf Morton codes
 // (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
 // no faster on coherent gather queries (see there), so the descent stays the default.
+// index = "packed" (not the paper's): the hash with each voxel's answer inline
+// (stores/common/leaf_answers.h): the whole query is one slot read, its normal test integer and
+// its colour one half-to-float conversion; answers as the descent's to half precision.
 // Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
-// one table read + D - T block reads (hash: one slot read); memory 24 B per voxel + 4 B per node
-// (+ 32-64 B per leaf with the hash).
+// one table read + D - T block reads (hash: one slot read; packed: one slot read and no voxel
+// read); memory 24 B per voxel + 4 B per node (+ 32-64 B per leaf with the hash, per voxel packed).
 #pragma once
 #include <array>
 #include <string>
 
 #include "stores/irradiance_store.h"
+#include "stores/common/leaf_answers.h"
 #include "stores/common/leaf_hash.h"
 #include "stores/common/voxel_octree.h"
 
@@ -67,7 +71,8 @@ struct OctreeSplatParams {
       Range{-1, 1});
     v("sort_photons", sort_photons, "splat in Morton order (cache locality; the same sums)");
     v("index", index, "how a query finds its leaf: the octree's descent (the paper's) or a hash of leaf codes "
-      "(one dependent miss; the same answers)", OneOf{{"octree", "hash"}});
+      "(one dependent miss; the same answers) or packed: the hash with each voxel's answer inline (one miss for "
+      "the whole query; normal to 0.1 degree, irradiance to 0.024%)", OneOf{{"octree", "hash", "packed"}});
     v("filter", filter, "kernel width: fixed (filter_width, the paper's) or adaptive (from a pilot count of the "
       "photon density, so a kernel holds about adaptive_k photons)", OneOf{{"fixed", "adaptive"}});
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
@@ -77,6 +82,11 @@ struct OctreeSplatParams {
       "nearest voxel centres of the same surface, else the nearest such voxel within reach", OneOf{{"nearest", "filtered"}});
   }
   void check() const {
+    if (index == "packed" && depth > LeafAnswers::kMaxDepth)
+      throw ParamError("index", 0, "parameter 'index' = packed needs depth <= " + std::to_string(LeafAnswers::kMaxDepth));
+    if (lookup == "filtered" && index != "octree")
+      throw ParamError("index", 0, "parameter 'index' = " + index + " has no filtered lookup (it reads the octree): use "
+                       "index = octree with lookup = filtered");
     if (crease == "plane" && distance != "surface")
       throw ParamError("crease", 0, "parameter 'crease' = plane needs distance = surface (the voxel's plane point)");
   }
@@ -87,12 +97,13 @@ class OctreeSplatStore {
   using Params = OctreeSplatParams;
   static constexpr std::string_view name = "octree_splat";
   static std::string engine(const Params& p) {
-    return "depth" + std::to_string(p.depth) + (p.index == "hash" ? "_hash" : "");
+    return "depth" + std::to_string(p.depth) + (p.index == "octree" ? "" : "_" + p.index);
   }
   static std::vector<Params> bench_variants() {
-    std::vector<Params> out(4);
-    out[1].depth = out[3].depth = 10;
+    std::vector<Params> out(6);
+    out[1].depth = out[3].depth = out[5].depth = 10;
     out[2].index = out[3].index = "hash";
+    out[4].index = out[5].index = "packed";
     return out;
   }
 
@@ -107,6 +118,7 @@ class OctreeSplatStore {
 
   Rgb irradiance(const vec3& x, const vec3& n) const {
     if (filtered_) return filtered_lookup(x, n);
+    if (packed_) return packed_lookup(answers_.key_at(x), n);
     return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
   }
   // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
@@ -114,7 +126,7 @@ class OctreeSplatStore {
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
     return octree_.node_count() * 4 + (finished_ ? cells_.size() * sizeof(Cell) : 0) +
-           (use_hash_ ? hash_.memory_bytes() : 0) + pilot_h_.size() * sizeof(float);
+           (use_hash_ ? hash_.memory_bytes() : 0) + (packed_ ? answers_.memory_bytes() : 0) + pilot_h_.size() * sizeof(float);
   }
   const VoxelOctree& octree() const { return octree_; }
   float filter_radius() const { return h_; }
@@ -154,6 +166,11 @@ class OctreeSplatStore {
   std::size_t pilot_cell(const vec3& p) const;
   std::size_t pilot_cell(const std::uint32_t c[3]) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
+  Rgb packed_lookup(std::uint64_t key, const vec3& n) const {
+    Rgb out(0.0f);
+    if (finished_) answers_.find<false>(key, LeafAnswers::quantize(n), min_product_, out);
+    return out;
+  }
   int group_shift(std::size_t photons) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
                            int group, SplatCandidates& cand, std::uint8_t* reached);
@@ -174,6 +191,9 @@ class OctreeSplatStore {
   VoxelOctree octree_;
   LeafHash hash_;  // index = hash
   bool use_hash_ = false;
+  LeafAnswers answers_;  // index = packed
+  bool packed_ = false;
+  std::int32_t min_product_ = 0;  // index = packed: query_cos on quantized normals
   bool filtered_ = false;  // lookup = filtered
   VoxelizeStats vox_stats_;
   // One array serves both phases: while splatting a cell is the voxel's irradiance sum in
