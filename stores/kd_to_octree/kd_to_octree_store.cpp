@@ -88,11 +88,6 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
   return s;
 }
 
-Rgb KdToOctreeStore::irradiance(const vec3& x, const vec3& n) const {
-  if (packed_) return packed_answer(answers_.key_at(x), x, n);
-  return answer(octree_.leaf_entry(x), x, n);
-}
-
 void KdToOctreeStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
   if (packed_) {
     answers_.for_each_key_batched(
@@ -103,15 +98,6 @@ void KdToOctreeStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_
       n, [&](std::size_t i) -> const vec3& { return q[i].position; },
       [&](std::uint32_t entry) { __builtin_prefetch(voxels_.data() + VoxelOctree::first_voxel(entry)); },
       [&](std::size_t i, std::uint32_t entry) { out[i] = answer(entry, q[i].position, q[i].normal); });
-}
-
-// The leaf's matching filled voxel (found by octree_splat's descent, the shared fast path), else
-// the MIP fallback along x's path from the root.
-Rgb KdToOctreeStore::answer(std::uint32_t leaf, const vec3& x, const vec3& n) const {
-  if (leaf != 0)
-    if (const Voxel* vox = match(leaf, n)) return vox->irradiance;
-  if (!fallback_) return Rgb(0.0f);
-  return mip_fallback(x, n);
 }
 
 Rgb KdToOctreeStore::mip_fallback(const vec3& x, const vec3& n) const {

@@ -57,7 +57,12 @@ class KdToOctreeStore {
   }
 
   BuildStats build(const Scene& scene, const PhotonList& photons, const Params& params, const BuildContext& ctx = {});
-  Rgb irradiance(const vec3& x, const vec3& n) const;
+  // Inline, as octree_splat's: a call per query would add instructions to the window that the
+  // next queries' misses need (single queries overlap only as far as the window reaches).
+  Rgb irradiance(const vec3& x, const vec3& n) const {
+    if (packed_) return packed_answer(answers_.key_at(x), x, n);
+    return answer(octree_.leaf_entry(x), x, n);
+  }
   // octree_splat's batched descents (VoxelOctree::leaf_entries_batched); the same answers.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {
@@ -79,7 +84,13 @@ class KdToOctreeStore {
     if (answers_.find<true>(key, LeafAnswers::quantize(n), min_product_, out)) return out;
     return fallback_ ? mip_fallback(x, n) : out;
   }
-  Rgb answer(std::uint32_t leaf, const vec3& x, const vec3& n) const;
+  // The leaf's matching filled voxel (found by octree_splat's descent, the shared fast path), else
+  // the MIP fallback along x's path from the root.
+  Rgb answer(std::uint32_t leaf, const vec3& x, const vec3& n) const {
+    if (leaf != 0)
+      if (const Voxel* vox = match(leaf, n)) return vox->irradiance;
+    return fallback_ ? mip_fallback(x, n) : Rgb(0.0f);
+  }
   Rgb mip_fallback(const vec3& x, const vec3& n) const;
   const Voxel* match(std::uint32_t entry, const vec3& n) const {
     const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
