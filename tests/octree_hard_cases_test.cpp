@@ -236,10 +236,11 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);
   PhotonParams pp;
-  pp.emitted = 40000;
+  pp.emitted = 200000;
   pp.chunk = 4000;
   pp.progress = false;
   auto photons = trace_photon_list(scene, tracer, pp);
+  ASSERT_GT(photons.size(), std::size_t{1} << 18);  // the stream splats in more than one pass
   OctreeSplatParams p;
   p.depth = 7;
   OctreeSplatStore a, b, streamed;

@@ -52,12 +52,21 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   return vox_stats_;
 }
 
+// The tracer delivers chunks of about 50k photons; each is gathered into a bounded buffer and
+// splatted once kStreamBatch photons are in it, because a splat pass has per-pass costs (region
+// lists, one candidate list per photon group per pass, thread start) that small passes repeat:
+// Figure 1's stream pipeline (2 threads, 1.5M photons) splatted in 0.835 s chunk by chunk, in
+// 0.562 s in passes of 2^18 (2^19: 0.555, all at once: 0.594).
+// Memory stays bounded (kStreamBatch photons), as the paper's pipeline wants.
 void OctreeSplatStore::add_photons(const PhotonList& batch) {
-  if (params_.filter == "adaptive") {  // the widths need the whole map's density: splat at finish
-    pending_.insert(pending_.end(), batch.begin(), batch.end());
-    return;
+  const auto t0 = std::chrono::steady_clock::now();
+  pending_.insert(pending_.end(), batch.begin(), batch.end());
+  splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // filter = adaptive: the widths need the whole map's density, so it splats at finish.
+  if (params_.filter != "adaptive" && pending_.size() >= kStreamBatch) {
+    splat_batch(pending_, nullptr);
+    pending_.clear();
   }
-  splat_batch(batch, nullptr);
 }
 
 // The adaptive filter's pilot (not the paper's): photons and voxels counted per pilot cell
@@ -322,12 +331,16 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
 
 BuildStats OctreeSplatStore::finish() {
   if (!pending_.empty()) {
-    const auto tp = std::chrono::steady_clock::now();
-    const std::vector<float> widths = adaptive_widths(pending_);
-    splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
-    splat_batch(pending_, &widths);
-    PhotonList().swap(pending_);
+    if (params_.filter == "adaptive") {
+      const auto tp = std::chrono::steady_clock::now();
+      const std::vector<float> widths = adaptive_widths(pending_);
+      splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+      splat_batch(pending_, &widths);
+    } else {
+      splat_batch(pending_, nullptr);
+    }
   }
+  PhotonList().swap(pending_);
   auto t0 = std::chrono::steady_clock::now();
   const vec3* normals = octree_.normals().data();
   for (std::size_t i = 0; i < cells_.size(); ++i) {

@@ -210,7 +210,8 @@ class OctreeSplatStore {
   // Kernel distance targets when they are the cell centres (else the octree's surface points).
   big_vector<vec3> center_points_;
   big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
-  PhotonList pending_;                      // filter = adaptive: photons held until the pilot count
+  static constexpr std::size_t kStreamBatch = std::size_t{1} << 18;  // photons per splat pass when streaming
+  PhotonList pending_;  // photons not yet splatted (filter = adaptive: all, until the pilot count)
   std::vector<float> pilot_h_;              // filter = adaptive: kernel radius per pilot cell
   int pilot_shift_ = 0;                     // pilot cells are 2^pilot_shift_ leaves wide
   float h_ = 1.0f, query_cos_ = 0.7f;
