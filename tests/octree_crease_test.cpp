@@ -33,6 +33,7 @@ TEST(OctreeCrease, PlaneTestStopsTheTopFaceLightingTheFrontFace) {
   OctreeSplatStore paper, plane;
   paper.build(scene, photons, p);
   p.crease = "plane";
+  p.crease_coverage = false;  // the plane test alone (the coverage's boost is pinned below)
   plane.build(scene, photons, p);
   const float voxel = paper.octree().voxel_side();
   ASSERT_GT(paper.filter_radius(), 2.5f * voxel);
@@ -53,6 +54,53 @@ TEST(OctreeCrease, PlaneTestStopsTheTopFaceLightingTheFrontFace) {
               leak_plane / 19, top);
   EXPECT_GT(leak_paper / 19, 0.05 * top);  // the paper's splat leaks
   EXPECT_LT(leak_plane, 0.5 * leak_paper);
+}
+
+// One face lit uniformly; near its free edge a kernel disk lies partly off the surface, so the
+// splat reads low there by the disk's missing share (about half at the edge itself). crease_coverage
+// divides by that share: within one kernel radius of the edge the irradiance reads as the
+// interior's, while the interior stays bit-identical.
+TEST(OctreeCrease, CoverageRenormalizationMakesAnEdgeReadAsTheInterior) {
+  Scene scene;
+  scene.materials.push_back(Material{"w", Rgb(0.5f), Rgb(0.0f)});
+  test::add_quad(scene, vec3(0, 1, 0), vec3(0, 1, 1), vec3(1, 1, 1), vec3(1, 1, 0), 0);  // normal +y
+  scene.finalize();
+  PhotonList photons;
+  Pcg32 rng(7, 8);
+  for (int i = 0; i < 400000; ++i)
+    photons.push_back(Photon{vec3(rng.uniform(), 1.0f, rng.uniform()), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1e-4f), 0});
+  OctreeSplatParams p;
+  p.depth = 6;
+  p.filter_width = 0.08f;  // h = 3 voxels
+  p.crease = "plane";
+  p.crease_coverage = false;
+  OctreeSplatStore cut, covered;
+  cut.build(scene, photons, p);
+  p.crease_coverage = true;
+  covered.build(scene, photons, p);
+  const float voxel = cut.octree().voxel_side(), h = cut.filter_radius();
+  double interior = 0;
+  for (int i = 0; i < 10; ++i) interior += luminance(cut.irradiance(vec3(0.3f + 0.04f * i, 1.0f, 0.5f), vec3(0, 1, 0))) / 10;
+  for (int i = 0; i < 10; ++i) {  // the interior: untouched
+    const vec3 x(0.3f + 0.04f * i, 1.0f, 0.5f);
+    EXPECT_EQ(cut.irradiance(x, vec3(0, 1, 0)), covered.irradiance(x, vec3(0, 1, 0)));
+  }
+  // Rows of voxel centres at 0.5, 1.5 and 2.5 voxels from the edge z = 1 (within h = 3 voxels).
+  for (float from_edge : {0.5f, 1.5f, 2.5f}) {
+    double low = 0, fixed = 0;
+    const int m = 30;
+    for (int i = 0; i < m; ++i) {
+      const vec3 x(0.3f + 0.4f * i / m, 1.0f, 1.0f - from_edge * voxel);
+      low += luminance(cut.irradiance(x, vec3(0, 1, 0))) / m;
+      fixed += luminance(covered.irradiance(x, vec3(0, 1, 0))) / m;
+    }
+    std::printf("%.1f voxels from the edge (h = %.1f voxels): cut disk %.3f, renormalized %.3f of the interior\n",
+                from_edge, h / voxel, low / interior, fixed / interior);
+    if (from_edge < 1.0f) {
+      EXPECT_LT(low / interior, 0.8);  // the bias being fixed
+    }
+    EXPECT_NEAR(fixed / interior, 1.0, 0.06);
+  }
 }
 
 TEST(OctreeCrease, PlaneNeedsTheSurfaceDistance) {

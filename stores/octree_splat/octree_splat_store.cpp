@@ -342,6 +342,7 @@ BuildStats OctreeSplatStore::finish() {
   }
   PhotonList().swap(pending_);
   auto t0 = std::chrono::steady_clock::now();
+  if (params_.crease == "plane" && params_.crease_coverage) renormalize_crease_coverage();
   const vec3* normals = octree_.normals().data();
   for (std::size_t i = 0; i < cells_.size(); ++i) {
     const dvec3 sum = cells_[i].accum;

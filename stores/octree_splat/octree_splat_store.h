@@ -58,6 +58,7 @@ struct OctreeSplatParams {
   int adaptive_k = 50;
   std::string crease = "off";
   std::string lookup = "nearest";
+  bool crease_coverage = true;
 
   template <class V>
   void visit(V& v) {
@@ -78,6 +79,8 @@ struct OctreeSplatParams {
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
     v("crease", crease, "off (the paper's) or plane: a photon reaches a voxel only within half a voxel side of "
       "the voxel's plane, so one face's photons do not light the other face of a crease", OneOf{{"off", "plane"}});
+    v("crease_coverage", crease_coverage, "with crease = plane: divide each voxel by the share of its kernel the plane "
+      "test leaves it (the disk cut at an edge), so edges do not read low (crease_coverage.cpp)");
     v("lookup", lookup, "nearest (the paper's: the query's own voxel, else black) or filtered: trilinear over the 8 "
       "nearest voxel centres of the same surface, else the nearest such voxel within reach", OneOf{{"nearest", "filtered"}});
   }
@@ -178,6 +181,8 @@ class OctreeSplatStore {
                         const SplatKernel& kernel, SplatCandidates& c);
   // lookup = filtered (filtered_lookup.cpp): the brick map's trilinear lookup on the surface.
   Rgb filtered_lookup(const vec3& x, const vec3& n) const;
+  // crease = plane (crease_coverage.cpp): each voxel's sum divided by its kernel's reachable share.
+  void renormalize_crease_coverage();
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
   Rgb lookup(std::uint32_t entry, const vec3& n) const {
     if (entry == 0 || !finished_) return Rgb(0.0f);  // black before finish(), never a raw sum
