@@ -1,18 +1,20 @@
 // LeafAnswers: a VoxelOctree's voxels with their answers inline, for nearest lookups in one
-// dependent miss. A hash of leaf cells (open addressing, linear probing, table at most half full,
-// Fibonacci hashing of the cell's linear index) whose 16-byte slots, 4 per cache line, each hold
-// one voxel (a line of 4 is a cell's home; linear probing from its first slot): the cell's key (48 bits), its irradiance as three IEEE halves of a scaled value
-// (48 bits) and its unit normal as three 10-bit signed integers (30 bits). A cell's voxels occupy
-// slots in leaf order along the probe sequence, so "the first voxel of the cell whose normal
-// passes" reads them in the octree's order.
+// dependent miss. A hash of leaf cells (open addressing, table at most half full, Fibonacci
+// hashing of the cell's linear index); a cell's home is a cache line of four 16-byte slots and
+// linear probing starts at its first slot. A slot holds one voxel: the cell's key (48 bits), its
+// irradiance as three IEEE halves of a power-of-two-scaled value (48 bits) and its unit normal as
+// three 10-bit signed integers (30 bits). A cell's voxels occupy slots in leaf order along the
+// probe sequence, so "the first voxel of the cell whose normal passes" reads them in the
+// octree's order.
 // Why: a descent is the top-table read, D - T dependent block reads and the voxel-list read; on
-// random gather hits each is close to a DRAM miss and the out-of-order core overlaps few of them
-// (bench_stores, depth 9: 143 ns per query while an independent random load over 64 MiB costs
-// 11 ns here). A slot read is the whole query. And few instructions wait on it: the normal test
-// is integer (3 products against the query's normal quantized the same way, independent of the
-// load) and the colour one F16C conversion, so the schedulers hold the next queries' loads
-// rather than one query's decoding: an oct-encoded normal with a shared-exponent colour (about
-// 40 dependent floating-point operations) measured 107 ns against the descent's 159.
+// random gather hits most are DRAM misses and the out-of-order core overlaps few of them (an
+// independent random load over 64 MiB costs 11 ns here, a dependent one ~200 ns). A slot read is
+// the whole query. Few instructions wait on it, so the window reaches the next queries' loads:
+// the home line's keys are compared without branches, the normal test is integer (3 products
+// against the query's normal, quantized independently of the load) and the colour one F16C
+// conversion. Measured (bench_stores, cornell_bunnies, depth 9, 1 thread, each ratio from one
+// process, three runs on this noisy VM): packed / descent time single 0.59-0.79 (105.8 vs 162.2
+// ns at best), batched 0.64-0.77 (30.3 vs 47.2 ns).
 // Precision: the normal test's dot to about 0.3%, each channel to 2^-11 relative (half mantissa),
 // values below 2^-39 of the store's largest irradiance to zero: far below any estimate's noise.
 // Depth at most 15 (three coordinates in the 48-bit key). Build O(voxels); memory 32-64 B per
