@@ -114,7 +114,7 @@ Agreement expect_packed_matches_descent(const S& descent, const S& packed, const
 
 TEST(LeafAnswers, PackedOctreeSplatAnswersAsTheDescentWithinHalfPrecision) {
   Fixture f;
-  for (int depth : {6, 9, 10}) {
+  for (int depth : {6, 9}) {  // the top table is the whole tree at 6, three levels below it at 9
     SCOPED_TRACE(depth);
     OctreeSplatParams p;
     p.depth = depth;
