@@ -49,10 +49,7 @@ int main(int argc, char** argv) {
       write_png(error_map(a, b, mask), map_path);
       std::printf("map %s\n", map_path.c_str());
     }
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "octgi_diff: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // InputError (a bad file) included
     std::fprintf(stderr, "octgi_diff: %s\n", e.what());
     return 1;
   }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace octgi {
 
@@ -20,10 +21,7 @@ RelativeError relative_error(const double* x, const double* r, std::size_t n, do
     const double d = x[i] - r[i];
     se += d * d;
     mean_diff += d;
-    // With a black reference (eps = 0) a sample that is also black contributes nothing, one that
-    // is not counts fully: never 0/0.
-    const double denom = r[i] * r[i] + eps;
-    terms[i] = denom > 0 ? d * d / denom : (d == 0 ? 0.0 : 1.0);
+    terms[i] = relmse_term(x[i], r[i], eps);
     const double s = std::abs(x[i]) + std::abs(r[i]);
     if (s > 0) sm += 2.0 * std::abs(d) / s;
   }
@@ -47,17 +45,27 @@ RelativeError relative_error(const double* x, const double* r, std::size_t n, do
   return e;
 }
 
-double difference_noise(const Image& a, const Image& b, const Image& ref, double weight,
-                        const std::vector<std::uint8_t>& mask) {
-  if (a.pixels.size() != ref.pixels.size() || b.pixels.size() != ref.pixels.size())
-    throw std::invalid_argument("difference_noise: image sizes differ");
+namespace {
+
+// The reference's mean over unmasked samples (channels), and how many there are.
+std::pair<double, std::size_t> masked_mean(const Image& ref, const std::vector<std::uint8_t>& mask) {
   double mean = 0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < ref.pixels.size(); ++i)
     if (mask.empty() || !mask[i])
       for (int c = 0; c < 3; ++c) mean += ref.pixels[i][c], ++count;
+  return {count ? mean / static_cast<double>(count) : 0.0, count};
+}
+
+}  // namespace
+
+double difference_noise(const Image& a, const Image& b, const Image& ref, double weight,
+                        const std::vector<std::uint8_t>& mask) {
+  if (a.pixels.size() != ref.pixels.size() || b.pixels.size() != ref.pixels.size())
+    throw std::invalid_argument("difference_noise: image sizes differ");
+  const auto [mean, count] = masked_mean(ref, mask);
   if (!count) return 0;
-  const double eps = relmse_eps(mean / static_cast<double>(count));
+  const double eps = relmse_eps(mean);
   double sum = 0;
   for (std::size_t i = 0; i < ref.pixels.size(); ++i) {
     if (!mask.empty() && mask[i]) continue;
@@ -105,11 +113,7 @@ ImageError image_error(const Image& img, const Image& ref, const std::vector<std
 
 Image error_map(const Image& img, const Image& ref, const std::vector<std::uint8_t>& mask) {
   if (img.width != ref.width || img.height != ref.height) throw std::invalid_argument("error_map: image sizes differ");
-  double mean = 0;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < ref.pixels.size(); ++i)
-    if (mask.empty() || !mask[i]) mean += ref.pixels[i].r + ref.pixels[i].g + ref.pixels[i].b, count += 3;
-  const double eps = relmse_eps(count ? mean / static_cast<double>(count) : 0.0);
+  const double eps = relmse_eps(masked_mean(ref, mask).first);
   // Ramp stops (sRGB), evenly spaced over log10(term) in [-4, 0].
   static const float stops[5][3] = {{0, 0, 0}, {0.1f, 0.2f, 0.9f}, {0.9f, 0.1f, 0.1f}, {1.0f, 0.85f, 0.1f}, {1, 1, 1}};
   auto linear = [](float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); };
@@ -120,11 +124,7 @@ Image error_map(const Image& img, const Image& ref, const std::vector<std::uint8
       continue;
     }
     double term = 0;
-    for (int c = 0; c < 3; ++c) {
-      const double d = static_cast<double>(img.pixels[i][c]) - ref.pixels[i][c], r = ref.pixels[i][c];
-      const double denom = r * r + eps;
-      term += denom > 0 ? d * d / denom : (d == 0 ? 0.0 : 1.0);
-    }
+    for (int c = 0; c < 3; ++c) term += relmse_term(img.pixels[i][c], ref.pixels[i][c], eps);
     term /= 3;
     const double u = std::clamp((std::log10(std::max(term, 1e-12)) + 4.0) / 4.0, 0.0, 1.0) * 4.0;
     const int k = std::min(3, static_cast<int>(u));

@@ -22,6 +22,12 @@ namespace octgi {
 
 // The eps of the relMSE for a reference mean: the one place the definition's 1e-2 lives.
 inline double relmse_eps(double mean_ref) { return 1e-2 * mean_ref * mean_ref; }
+// One sample's relMSE term, (x - r)^2 / (r^2 + eps). With a black reference (eps = 0) a sample
+// that is also black contributes nothing, one that is not counts fully: never 0/0.
+inline double relmse_term(double x, double r, double eps) {
+  const double d = x - r, denom = r * r + eps;
+  return denom > 0 ? d * d / denom : (d == 0 ? 0.0 : 1.0);
+}
 
 struct RelativeError {
   double relmse = 0, relmse_trimmed = 0, bias = 0, rmse = 0, smape = 0;

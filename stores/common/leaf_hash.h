@@ -11,7 +11,8 @@
 // nearby queries while each hash slot is a DRAM miss of its own; homes by the code's leading
 // bits (to keep that locality) cluster and probe for 715 ns at depth 9. What remains of a single
 // query is then the voxel-list miss, which only an index carrying the voxel's answer inline
-// would remove. Kept as a parameter (index = "hash") and the base for that.
+// would remove: that index is stores/common/leaf_answers.h (index = "packed"). Kept as a
+// parameter (index = "hash").
 #pragma once
 #include <bit>
 #include <cstdint>

@@ -67,6 +67,16 @@ void OctreeSplatStore::renormalize_crease_coverage() {
         flo[a] = static_cast<int>(std::floor((pv[a] - h - origin[a]) / s));
         fhi[a] = static_cast<int>(std::floor((pv[a] + h - origin[a]) / s));
       }
+      // A photon on one of cell c's voxels would reach voxel v: facing v's side, on v's plane.
+      auto cell_reached = [&](const std::uint32_t c[3]) {
+        const std::uint32_t entry = octree_.leaf_entry_at(c);
+        if (entry == 0) return false;
+        for (std::uint32_t u = VoxelOctree::first_voxel(entry), end = u + VoxelOctree::voxel_run(entry); u < end; ++u) {
+          const float plane = glm::dot(nv, points[u] - pv);
+          if (glm::dot(nv, normals[u]) > 0.0f && plane * plane < plane_tol2_) return true;
+        }
+        return false;
+      };
       double own = 0.0, full = 0.0;
       for (int ci = flo[i]; ci <= fhi[i]; ++ci)
         for (int cj = flo[j]; cj <= fhi[j]; ++cj) {
@@ -81,18 +91,14 @@ void OctreeSplatStore::renormalize_crease_coverage() {
           if (ci < 0 || cj < 0 || ci >= cells || cj >= cells) continue;
           const int klo = std::max(0, static_cast<int>(std::floor((node[k] - spread - origin[k]) / s))),
                     khi = std::min(cells - 1, static_cast<int>(std::floor((node[k] + spread - origin[k]) / s)));
-          bool reached = false;
-          for (int ck = klo; ck <= khi && !reached; ++ck) {
+          for (int ck = klo; ck <= khi; ++ck) {
             std::uint32_t c[3];
             c[i] = static_cast<std::uint32_t>(ci), c[j] = static_cast<std::uint32_t>(cj), c[k] = static_cast<std::uint32_t>(ck);
-            const std::uint32_t entry = octree_.leaf_entry_at(c);
-            if (entry == 0) continue;
-            for (std::uint32_t u = VoxelOctree::first_voxel(entry), end = u + VoxelOctree::voxel_run(entry); u < end; ++u) {
-              const float plane = glm::dot(nv, points[u] - pv);
-              if (glm::dot(nv, normals[u]) > 0.0f && plane * plane < plane_tol2_) reached = true;
+            if (cell_reached(c)) {
+              own += w;
+              break;
             }
           }
-          if (reached) own += w;
         }
       // A plane's interior: every node reached, own == full exactly; left bit-identical.
       if (full > 0.0 && own < full) cells_[v].accum /= std::max(own / full, kMinCoverage);

@@ -28,7 +28,7 @@ Rgb OctreeSplatStore::filtered_lookup(const vec3& x, const vec3& n) const {
   auto surface_voxel = [&](std::int64_t cx, std::int64_t cy, std::int64_t cz, float min_cos) -> std::int64_t {
     if (cx < 0 || cy < 0 || cz < 0 || cx > top || cy > top || cz > top) return -1;
     const std::uint32_t c[3] = {static_cast<std::uint32_t>(cx), static_cast<std::uint32_t>(cy), static_cast<std::uint32_t>(cz)};
-    const std::uint32_t entry = use_hash_ ? hash_.entry(c) : octree_.leaf_entry_at(c);
+    const std::uint32_t entry = octree_.leaf_entry_at(c);  // check(): lookup = filtered needs index = octree
     if (entry == 0) return -1;
     const std::uint32_t first = VoxelOctree::first_voxel(entry);
     for (std::uint32_t i = first, e = first + VoxelOctree::voxel_run(entry); i < e; ++i) {

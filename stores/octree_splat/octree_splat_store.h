@@ -73,7 +73,7 @@ struct OctreeSplatParams {
     v("sort_photons", sort_photons, "splat in Morton order (cache locality; the same sums)");
     v("index", index, "how a query finds its leaf: the octree's descent (the paper's) or a hash of leaf codes "
       "(one dependent miss; the same answers) or packed: the hash with each voxel's answer inline (one miss for "
-      "the whole query; normal to 0.1 degree, irradiance to 0.024%)", OneOf{{"octree", "hash", "packed"}});
+      "the whole query; normal test to 0.3%, irradiance to half precision)", OneOf{{"octree", "hash", "packed"}});
     v("filter", filter, "kernel width: fixed (filter_width, the paper's) or adaptive (from a pilot count of the "
       "photon density, so a kernel holds about adaptive_k photons)", OneOf{{"fixed", "adaptive"}});
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
