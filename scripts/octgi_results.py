@@ -35,12 +35,15 @@ def read_rows(csv_path, allow_incomplete=False):
         return [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]
 
 
+def key_values(text):
+    """The k=v;k=v text of a `params` or `detail` column as a dict of strings."""
+    return dict(p.split("=", 1) for p in (text or "").split(";") if "=" in p)
+
+
 def detail(row, key):
     """A float from a row's `detail` column (key=value;key=value), or None."""
-    for part in (row.get("detail") or "").split(";"):
-        if part.startswith(key + "="):
-            return float(part.split("=", 1)[1])
-    return None
+    value = key_values(row.get("detail")).get(key)
+    return None if value is None else float(value)
 
 
 def param(row, name):
@@ -49,8 +52,7 @@ def param(row, name):
     `params` text, which is parsed as k=v;k=v."""
     text = row.get("param_" + name)
     if text is None:
-        packed = dict(p.split("=", 1) for p in (row.get("params") or "").split(";") if "=" in p)
-        text = packed.get(name)
+        text = key_values(row.get("params")).get(name)
     if text in (None, ""):
         return None
     value = float(text)

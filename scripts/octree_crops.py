@@ -10,7 +10,7 @@ import argparse
 import os
 import sys
 
-from octgi_results import read_rows
+from octgi_results import key_values, read_rows
 
 import matplotlib
 
@@ -22,7 +22,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def label(r):
-    p = dict(kv.split("=", 1) for kv in r["params"].split(";") if "=" in kv)
+    p = key_values(r["params"])
     parts = [r["store"]] + [f"{k}={p[k]}" for k in ("depth", "filter", "lookup", "crease") if k in p]
     return " ".join(parts)
 

@@ -25,7 +25,7 @@ import os
 import re
 import sys
 
-from octgi_results import mean_ci, pareto_front, read_rows
+from octgi_results import key_values, mean_ci, pareto_front, read_rows
 
 import matplotlib
 
@@ -36,12 +36,7 @@ NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def details(row):
-    out = {}
-    for part in (row.get("detail") or "").split(";"):
-        if "=" in part:
-            k, v = part.split("=", 1)
-            out[k] = v
-    return out
+    return key_values(row.get("detail"))
 
 
 def evaluate(expr, row):
