@@ -69,37 +69,42 @@ TEST(OctreeCrease, CoverageRenormalizationMakesAnEdgeReadAsTheInterior) {
   Pcg32 rng(7, 8);
   for (int i = 0; i < 400000; ++i)
     photons.push_back(Photon{vec3(rng.uniform(), 1.0f, rng.uniform()), vec3(0, 1, 0), vec3(0, 1, 0), Rgb(1e-4f), 0});
-  OctreeSplatParams p;
-  p.depth = 6;
-  p.filter_width = 0.08f;  // h = 3 voxels
-  p.crease = "plane";
-  p.crease_coverage = false;
-  OctreeSplatStore cut, covered;
-  cut.build(scene, photons, p);
-  p.crease_coverage = true;
-  covered.build(scene, photons, p);
-  const float voxel = cut.octree().voxel_side(), h = cut.filter_radius();
-  double interior = 0;
-  for (int i = 0; i < 10; ++i) interior += luminance(cut.irradiance(vec3(0.3f + 0.04f * i, 1.0f, 0.5f), vec3(0, 1, 0))) / 10;
-  for (int i = 0; i < 10; ++i) {  // the interior: untouched
-    const vec3 x(0.3f + 0.04f * i, 1.0f, 0.5f);
-    EXPECT_EQ(cut.irradiance(x, vec3(0, 1, 0)), covered.irradiance(x, vec3(0, 1, 0)));
-  }
-  // Rows of voxel centres at 0.5, 1.5 and 2.5 voxels from the edge z = 1 (within h = 3 voxels).
-  for (float from_edge : {0.5f, 1.5f, 2.5f}) {
-    double low = 0, fixed = 0;
-    const int m = 30;
-    for (int i = 0; i < m; ++i) {
-      const vec3 x(0.3f + 0.4f * i / m, 1.0f, 1.0f - from_edge * voxel);
-      low += luminance(cut.irradiance(x, vec3(0, 1, 0))) / m;
-      fixed += luminance(covered.irradiance(x, vec3(0, 1, 0))) / m;
+  // h = 3 voxels (every column a node) and h = 12 voxels (every third column: wide kernels
+  // sample the columns).
+  for (float width : {0.08f, 0.36f}) {
+    OctreeSplatParams p;
+    p.depth = 6;
+    p.filter_width = width;
+    p.crease = "plane";
+    p.crease_coverage = false;
+    OctreeSplatStore cut, covered;
+    cut.build(scene, photons, p);
+    p.crease_coverage = true;
+    covered.build(scene, photons, p);
+    const float voxel = cut.octree().voxel_side(), h = cut.filter_radius();
+    double interior = 0;
+    for (int i = 0; i < 10; ++i) interior += luminance(cut.irradiance(vec3(0.3f + 0.04f * i, 1.0f, 0.5f), vec3(0, 1, 0))) / 10;
+    for (int i = 0; i < 10; ++i) {  // the interior: untouched
+      const vec3 x(0.3f + 0.04f * i, 1.0f, 0.5f);
+      EXPECT_EQ(cut.irradiance(x, vec3(0, 1, 0)), covered.irradiance(x, vec3(0, 1, 0)));
     }
-    std::printf("%.1f voxels from the edge (h = %.1f voxels): cut disk %.3f, renormalized %.3f of the interior\n",
-                from_edge, h / voxel, low / interior, fixed / interior);
-    if (from_edge < 1.0f) {
-      EXPECT_LT(low / interior, 0.8);  // the bias being fixed
+    // Rows of voxel centres at 0.5, 1.5 and 2.5 kernel-thirds from the edge z = 1 (within h).
+    for (float from_edge : {0.5f, 1.5f, 2.5f}) {
+      const float voxels = from_edge * h / voxel / 3.0f;
+      double low = 0, fixed = 0;
+      const int m = 30;
+      for (int i = 0; i < m; ++i) {
+        const vec3 x(0.3f + 0.4f * i / m, 1.0f, 1.0f - (std::floor(voxels) + 0.5f) * voxel);
+        low += luminance(cut.irradiance(x, vec3(0, 1, 0))) / m;
+        fixed += luminance(covered.irradiance(x, vec3(0, 1, 0))) / m;
+      }
+      std::printf("%.1f voxels from the edge (h = %.1f voxels): cut disk %.3f, renormalized %.3f of the interior\n",
+                  std::floor(voxels) + 0.5f, h / voxel, low / interior, fixed / interior);
+      if (from_edge < 1.0f) {
+        EXPECT_LT(low / interior, 0.8);  // the bias being fixed
+      }
+      EXPECT_NEAR(fixed / interior, 1.0, 0.06);
     }
-    EXPECT_NEAR(fixed / interior, 1.0, 0.06);
   }
 }
 
