@@ -90,8 +90,8 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
 
 void KdToOctreeStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
   if (packed_) {
-    answers_.for_each_key_batched(
-        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, std::uint64_t key) { out[i] = packed_answer(key, q[i].position, q[i].normal); });
+    answers_.for_each_address_batched(
+        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_answer(a, q[i].position, q[i].normal); });
     return;
   }
   octree_.leaf_entries_batched(

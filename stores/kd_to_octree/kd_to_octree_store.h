@@ -60,7 +60,7 @@ class KdToOctreeStore {
   // Inline, as octree_splat's: a call per query would add instructions to the window that the
   // next queries' misses need (single queries overlap only as far as the window reaches).
   Rgb irradiance(const vec3& x, const vec3& n) const {
-    if (packed_) return packed_answer(answers_.key_at(x), x, n);
+    if (packed_) return packed_answer(answers_.address_at(x), x, n);
     return answer(octree_.leaf_entry(x), x, n);
   }
   // octree_splat's batched descents (VoxelOctree::leaf_entries_batched); the same answers.
@@ -79,9 +79,9 @@ class KdToOctreeStore {
     Rgb irradiance;
     bool filled() const { return irradiance.r > 0 || irradiance.g > 0 || irradiance.b > 0; }
   };
-  Rgb packed_answer(std::uint64_t key, const vec3& x, const vec3& n) const {
+  Rgb packed_answer(const LeafAnswers::Address& a, const vec3& x, const vec3& n) const {
     Rgb out(0.0f);
-    if (answers_.find<true>(key, LeafAnswers::quantize(n), min_product_, out)) return out;
+    if (answers_.find<true>(a, LeafAnswers::quantize(n), min_product_, out)) return out;
     return fallback_ ? mip_fallback(x, n) : out;
   }
   // The leaf's matching filled voxel (found by octree_splat's descent, the shared fast path), else

@@ -399,8 +399,8 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
     return;
   }
   if (packed_) {
-    answers_.for_each_key_batched(
-        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, std::uint64_t key) { out[i] = packed_lookup(key, q[i].normal); });
+    answers_.for_each_address_batched(
+        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_lookup(a, q[i].normal); });
     return;
   }
   octree_.leaf_entries_batched(

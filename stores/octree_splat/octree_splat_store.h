@@ -30,10 +30,10 @@
 // (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
 // no faster on coherent gather queries (see there), so the descent stays the default.
 // index = "packed" (not the paper's): the hash with each voxel's answer inline
-// (stores/common/leaf_answers.h): the whole query is one slot read, its normal test integer and
-// its colour one half-to-float conversion; answers as the descent's to half precision.
+// (stores/common/leaf_answers.h): the whole query is one cache-line read, its normal test integer
+// and its colour one half-to-float conversion; answers as the descent's to half precision.
 // Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
-// one table read + D - T block reads (hash: one slot read; packed: one slot read and no voxel
+// one table read + D - T block reads (hash: one slot read; packed: one line read and no voxel
 // read); memory 24 B per voxel + 4 B per node (+ 32-64 B per leaf with the hash, per voxel packed).
 #pragma once
 #include <array>
@@ -121,7 +121,7 @@ class OctreeSplatStore {
 
   Rgb irradiance(const vec3& x, const vec3& n) const {
     if (filtered_) return filtered_lookup(x, n);
-    if (packed_) return packed_lookup(answers_.key_at(x), n);
+    if (packed_) return packed_lookup(answers_.address_at(x), n);
     return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
   }
   // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
@@ -169,9 +169,9 @@ class OctreeSplatStore {
   std::size_t pilot_cell(const vec3& p) const;
   std::size_t pilot_cell(const std::uint32_t c[3]) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
-  Rgb packed_lookup(std::uint64_t key, const vec3& n) const {
+  Rgb packed_lookup(const LeafAnswers::Address& a, const vec3& n) const {
     Rgb out(0.0f);
-    if (finished_) answers_.find<false>(key, LeafAnswers::quantize(n), min_product_, out);
+    if (finished_) answers_.find<false>(a, LeafAnswers::quantize(n), min_product_, out);
     return out;
   }
   int group_shift(std::size_t photons) const;
