@@ -1,7 +1,7 @@
 // LeafAnswers (stores/common/leaf_answers.h) on its own, against a brute-force walk of the
 // octree's voxel lists: for every leaf cell and for each voxel's normal (and its opposite), find
-// answers with the first voxel of the cell, in leaf order, whose quantized normal passes the
-// threshold (skipping unlit voxels when asked), with its irradiance exactly (integers below 2048
+// answers with the first voxel of the cell, in leaf order, whose stored normal passes the test
+// (with keep_unlit = false, the first lit one), with its irradiance exactly (integers below 2048
 // are exact in half precision), and fails where no voxel passes and outside the cube.
 // The scene is a fan of planes through the cube's centre (three vertical, one horizontal, two-
 // sided), so central cells hold the most voxels a cell may (8) and every probe path runs: at
@@ -39,14 +39,12 @@ Rgb test_irradiance(std::size_t i) {
 }
 
 // The answer find must give, from the octree's own voxel list and the same quantization.
-bool brute_force(const VoxelOctree& o, const std::uint32_t c[3], const vec3& n, std::int32_t min_product,
+bool brute_force(const VoxelOctree& o, const std::uint32_t c[3], const vec3& n, float min_cos,
                  bool skip_unlit, Rgb& out) {
   const std::uint32_t e = o.leaf_entry_at(c);
   if (e == 0) return false;
-  const LeafAnswers::QuantizedNormal q = LeafAnswers::quantize(n);
   for (std::uint32_t v = VoxelOctree::first_voxel(e), end = v + VoxelOctree::voxel_run(e); v < end; ++v) {
-    const LeafAnswers::QuantizedNormal m = LeafAnswers::quantize(o.normals()[v]);
-    if (m.x * q.x + m.y * q.y + m.z * q.z <= min_product) continue;
+    if (!(glm::dot(LeafAnswers::stored_normal(o.normals()[v]), n) > min_cos)) continue;
     const Rgb e_v = test_irradiance(v);
     if (skip_unlit && e_v.r == 0.0f) continue;
     out = e_v;
@@ -60,24 +58,24 @@ TEST(LeafAnswers, FindAnswersAsTheLeafListWalkAtEveryDepthAndProbePath) {
   for (int depth : {1, 2, 4, 6}) {
     VoxelOctree o;
     o.build(scene, VoxelizeParams{depth, true, 2});
-    LeafAnswers answers;
+    LeafAnswers answers, lit_answers;
     answers.build(o, [&](std::size_t i) { return std::pair<vec3, Rgb>(o.normals()[i], test_irradiance(i)); });
-    const std::int32_t min_product = LeafAnswers::threshold(0.7f);
+    lit_answers.build(o, [&](std::size_t i) { return std::pair<vec3, Rgb>(o.normals()[i], test_irradiance(i)); }, false);
+    const float min_cos = 0.7f;  // the fan's dot products are 0, +-0.5 and +-1: none near it
     std::size_t queries = 0, found = 0, full_cells = 0;
     const std::uint32_t top = (1u << depth) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
     o.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t count, const std::uint32_t* c) {
       full_cells += count == VoxelOctree::kMaxVoxelsPerCell;
       const vec3 centre = o.origin() + (vec3(c[0], c[1], c[2]) + 0.5f) * o.voxel_side();
-      const LeafAnswers::Address a = answers.address_at(centre);
-      ASSERT_TRUE(a.inside);
+      const LeafAnswers::Address a = answers.address_at(centre), lit_a = lit_answers.address_at(centre);
       for (std::uint32_t k = 0; k < count; ++k)
         for (float sign : {1.0f, -1.0f}) {
           const vec3 n = sign * o.normals()[first + k];
           for (bool skip : {false, true}) {
             Rgb want(-1.0f), got(-1.0f);
-            const bool expect = brute_force(o, c, n, min_product, skip, want);
-            const bool has = skip ? answers.find<true>(a, LeafAnswers::quantize(n), min_product, got)
-                                  : answers.find<false>(a, LeafAnswers::quantize(n), min_product, got);
+            const bool expect = brute_force(o, c, n, min_cos, skip, want);
+            const bool has = skip ? lit_answers.find(lit_a, n, min_cos, got)
+                                  : answers.find(a, n, min_cos, got);
             ASSERT_EQ(has, expect) << "depth " << depth << " cell " << c[0] << "," << c[1] << "," << c[2];
             if (expect) {
               ASSERT_EQ(got, want) << "depth " << depth << " cell " << c[0] << "," << c[1] << "," << c[2];
@@ -92,9 +90,10 @@ TEST(LeafAnswers, FindAnswersAsTheLeafListWalkAtEveryDepthAndProbePath) {
     EXPECT_LT(found, queries) << depth;  // opposite normals and unlit voxels fail
     EXPECT_LE(answers.memory_bytes(), 64 * o.voxel_count() + 256) << depth;
     Rgb out;
-    EXPECT_FALSE(answers.address_at(o.origin() - vec3(o.voxel_side())).inside);
-    EXPECT_FALSE(answers.find<false>(answers.address_at(o.origin() - vec3(o.voxel_side())), LeafAnswers::quantize(vec3(0, 0, 1)),
-                                     min_product, out));
+    const float any = -2.0f;  // every normal passes
+    for (const vec3 outside : {o.origin() - vec3(0.5f * o.voxel_side()), o.origin() + vec3(o.cube_side() * 1.01f),
+                               vec3(std::numeric_limits<float>::quiet_NaN()), vec3(std::numeric_limits<float>::infinity())})
+      EXPECT_FALSE(answers.find(answers.address_at(outside), vec3(0, 0, 1), any, out)) << depth;
   }
 }
 
@@ -104,7 +103,7 @@ TEST(LeafAnswers, EmptyCellsFindNothing) {
   o.build(scene, VoxelizeParams{6, true, 2});
   LeafAnswers answers;
   answers.build(o, [&](std::size_t i) { return std::pair<vec3, Rgb>(o.normals()[i], Rgb(1.0f)); });
-  const std::int32_t min_product = std::numeric_limits<std::int32_t>::min();  // every normal passes
+  const float min_cos = -2.0f;  // every normal passes
   std::size_t empty = 0;
   const std::uint32_t side = 1u << 6;
   for (std::uint32_t z = 0; z < side; ++z)
@@ -112,7 +111,7 @@ TEST(LeafAnswers, EmptyCellsFindNothing) {
       for (std::uint32_t x = 0; x < side; ++x) {
         const std::uint32_t c[3] = {x, y, z};
         Rgb out;
-        const bool has = answers.find<false>(answers.address_of(c), LeafAnswers::quantize(vec3(0, 0, 1)), min_product, out);
+        const bool has = answers.find(answers.address_of(c), vec3(0, 0, 1), min_cos, out);
         ASSERT_EQ(has, o.leaf_entry_at(c) != 0) << x << "," << y << "," << z;
         empty += !has;
       }

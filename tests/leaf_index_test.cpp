@@ -6,7 +6,7 @@
 // * index = "packed" (stores/common/leaf_answers.h), for octree_splat and kd_to_octree (with its
 //   MIP fallback): every lit answer within 2^-10 per channel of the descent's (half precision;
 //   plus 2^-39 of the largest value, where halves go subnormal), black exactly where the descent
-//   is black except where the normal test sits within 0.005 of query_cos (quantized normals).
+//   is black except where the normal test sits within 0.005 of query_cos (half-precision normals).
 //   Batched answers equal single answers, 1 and 2 build threads give identical answers, memory
 //   stays within 64 B per voxel, and the parameters it cannot serve are refused.
 #include <gtest/gtest.h>
@@ -68,7 +68,7 @@ TEST(LeafHash, HashIndexAnswersExactlyAsTheOctreeDescent) {
   }
 }
 
-// Some voxel of the point's cell has its normal within 0.005 of min_cos: quantized normals may
+// Some voxel of the point's cell has its normal within 0.005 of min_cos: half-precision normals may
 // decide its normal test either way.
 bool near_threshold(const VoxelOctree& oct, const QueryPoint& q, float min_cos) {
   const std::uint32_t e = oct.leaf_entry(q.position);

@@ -58,7 +58,7 @@ class VoxelOctree {
 
   // Morton code of integer cell coordinates (x in bit 0, y in bit 1, z in bit 2 of each triple);
   // the order of leaves in memory and of photons when splatting.
-  static std::uint64_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z);
+  [[gnu::const]] static std::uint64_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z);
 
   // Integer leaf coordinates of p; false outside the cube.
   bool cell_of(const vec3& p, std::uint32_t c[3]) const {

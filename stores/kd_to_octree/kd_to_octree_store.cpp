@@ -73,8 +73,7 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
   std::vector<Cluster> scratch;
   for (std::uint32_t o = 0; o < 8; ++o) reduce(reduce, o, 1, scratch);
   packed_ = params.index == "packed";
-  min_product_ = LeafAnswers::threshold(query_cos_);
-  if (packed_) answers_.build(octree_, [&](std::size_t i) { return std::pair(voxels_[i].normal, voxels_[i].irradiance); });
+  if (packed_) answers_.build(octree_, [&](std::size_t i) { return std::pair(voxels_[i].normal, voxels_[i].irradiance); }, false);
   auto t3 = std::chrono::steady_clock::now();
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   BuildStats s;

@@ -81,7 +81,7 @@ class KdToOctreeStore {
   };
   Rgb packed_answer(const LeafAnswers::Address& a, const vec3& x, const vec3& n) const {
     Rgb out(0.0f);
-    if (answers_.find<true>(a, LeafAnswers::quantize(n), min_product_, out)) return out;
+    if (answers_.find(a, n, query_cos_, out)) return out;
     return fallback_ ? mip_fallback(x, n) : out;
   }
   // The leaf's matching filled voxel (found by octree_splat's descent, the shared fast path), else
@@ -91,7 +91,7 @@ class KdToOctreeStore {
       if (const Voxel* vox = match(leaf, n)) return vox->irradiance;
     return fallback_ ? mip_fallback(x, n) : Rgb(0.0f);
   }
-  Rgb mip_fallback(const vec3& x, const vec3& n) const;
+  [[gnu::pure]] Rgb mip_fallback(const vec3& x, const vec3& n) const;  // reads only: see octree_splat's filtered_lookup
   const Voxel* match(std::uint32_t entry, const vec3& n) const {
     const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
     for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
@@ -103,7 +103,6 @@ class KdToOctreeStore {
   big_vector<std::uint32_t> mip_entry_;  // per node slot: its subtree's averaged voxels (0: none)
   LeafAnswers answers_;  // index = packed
   bool packed_ = false;
-  std::int32_t min_product_ = 0;
   float query_cos_ = 0.7f;
   bool fallback_ = true;
 };

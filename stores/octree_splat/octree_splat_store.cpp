@@ -24,7 +24,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   if (use_hash_) hash_.build(octree_);
   const std::size_t n = octree_.voxel_count();
   cells_.assign(n, Cell{});
-  finished_ = false;
+  finished_ = packed_ready_ = false;
   center_points_.clear();
   if (params.distance == "center") {
     // Recover each voxel's cell centre by walking the leaves.
@@ -39,7 +39,6 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   const float width = params.filter_width > 0 ? params.filter_width : 2.0f * octree_.voxel_side();
   h_ = 0.5f * (width + octree_.voxel_side());
   query_cos_ = params.query_cos;
-  min_product_ = LeafAnswers::threshold(query_cos_);
   plane_tol2_ = params.crease == "plane" ? 0.25f * octree_.voxel_side() * octree_.voxel_side() : kInf;
   // Up to 512 regions to share among threads; one thread needs none. Each voxel still receives
   // its photons in photon order, so the sums are bit-identical for any region count.
@@ -351,6 +350,7 @@ BuildStats OctreeSplatStore::finish() {
   if (packed_)
     answers_.build(octree_, [&](std::size_t i) { return std::pair(cells_[i].voxel.normal, cells_[i].voxel.irradiance); });
   finished_ = true;
+  packed_ready_ = packed_;
   const std::size_t accum_bytes = cells_.size() * sizeof(Cell) + center_points_.size() * sizeof(vec3);
   big_vector<vec3>().swap(center_points_);
   big_vector<SplatPhoton>().swap(splat_scratch_);
@@ -398,7 +398,7 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
     hash_batch(q, out, n);
     return;
   }
-  if (packed_) {
+  if (packed_ready_) {  // before finish(), the descent's black answers below
     answers_.for_each_address_batched(
         n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_lookup(a, q[i].normal); });
     return;

@@ -30,8 +30,9 @@
 // (stores/common/leaf_hash.h): one dependent miss instead of D - T, the same answers; measured
 // no faster on coherent gather queries (see there), so the descent stays the default.
 // index = "packed" (not the paper's): the hash with each voxel's answer inline
-// (stores/common/leaf_answers.h): the whole query is one cache-line read, its normal test integer
-// and its colour one half-to-float conversion; answers as the descent's to half precision.
+// (stores/common/leaf_answers.h): the whole query is one cache-line read, four normal tests at
+// once on half-precision normals and one half-to-float conversion; answers as the descent's to
+// half precision.
 // Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
 // one table read + D - T block reads (hash: one slot read; packed: one line read and no voxel
 // read); memory 24 B per voxel + 4 B per node (+ 32-64 B per leaf with the hash, per voxel packed).
@@ -73,7 +74,7 @@ struct OctreeSplatParams {
     v("sort_photons", sort_photons, "splat in Morton order (cache locality; the same sums)");
     v("index", index, "how a query finds its leaf: the octree's descent (the paper's) or a hash of leaf codes "
       "(one dependent miss; the same answers) or packed: the hash with each voxel's answer inline (one miss for "
-      "the whole query; normal test to 0.3%, irradiance to half precision)", OneOf{{"octree", "hash", "packed"}});
+      "the whole query; normals and irradiance to half precision)", OneOf{{"octree", "hash", "packed"}});
     v("filter", filter, "kernel width: fixed (filter_width, the paper's) or adaptive (from a pilot count of the "
       "photon density, so a kernel holds about adaptive_k photons)", OneOf{{"fixed", "adaptive"}});
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
@@ -120,8 +121,8 @@ class OctreeSplatStore {
   BuildStats finish();
 
   Rgb irradiance(const vec3& x, const vec3& n) const {
+    if (packed_ready_) return packed_lookup(answers_.address_at(x), n);
     if (filtered_) return filtered_lookup(x, n);
-    if (packed_) return packed_lookup(answers_.address_at(x), n);
     return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
   }
   // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
@@ -171,7 +172,7 @@ class OctreeSplatStore {
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   Rgb packed_lookup(const LeafAnswers::Address& a, const vec3& n) const {
     Rgb out(0.0f);
-    if (finished_) answers_.find<false>(a, LeafAnswers::quantize(n), min_product_, out);
+    answers_.find(a, n, query_cos_, out);
     return out;
   }
   int group_shift(std::size_t photons) const;
@@ -180,7 +181,8 @@ class OctreeSplatStore {
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
                         const SplatKernel& kernel, SplatCandidates& c);
   // lookup = filtered (filtered_lookup.cpp): the brick map's trilinear lookup on the surface.
-  Rgb filtered_lookup(const vec3& x, const vec3& n) const;
+  // Pure (reads only): the compiler may keep a query loop's other loads out of the loop.
+  [[gnu::pure]] Rgb filtered_lookup(const vec3& x, const vec3& n) const;
   // crease = plane (crease_coverage.cpp): each voxel's sum divided by its kernel's reachable share.
   void renormalize_crease_coverage();
   // The paper's 3.4: the first voxel of the leaf whose normal agrees with n, else black.
@@ -198,7 +200,7 @@ class OctreeSplatStore {
   bool use_hash_ = false;
   LeafAnswers answers_;  // index = packed
   bool packed_ = false;
-  std::int32_t min_product_ = 0;  // index = packed: query_cos on quantized normals
+  bool packed_ready_ = false;  // packed_ and finished: one test on the query's path
   bool filtered_ = false;  // lookup = filtered
   VoxelizeStats vox_stats_;
   // One array serves both phases: while splatting a cell is the voxel's irradiance sum in
