@@ -18,12 +18,16 @@
 // (time ~ 210 ns x instructions / ~130). So the query is few instructions with one data-dependent
 // branch: the cell by vector compares, the four tags and the four normal tests at once (three
 // half conversions and a dot product), the first slot that passes both by bit arithmetic, one
-// more half conversion for the answer, no calls.
+// more half conversion for the answer, no calls. Measured at f5a7027 (bench_stores --csv --rounds
+// 5, cornell_bunnies, 2.73M photons, 147,456 gather hits, 1 thread, one process): single query at
+// depth 9 99.5 ns against kd_precomputed's 1234 (12.4x; the descent 456), depth 10 132 (9.3x),
+// batched 41.0 (the descent 98.0); the previous layout (3aff80f: 10:10:10 integer normals tested
+// one slot at a time) measured 207 ns single here.
 // Precision: normals to half precision (the normal test's dot to about 5e-4), each channel to
 // 2^-11 relative, values below 2^-39 of the store's largest irradiance to zero: far below any
 // estimate's noise. Depth at most 15; the tag has 28 bits, so the table has at least
-// 2^(3D + 3 - 28) lines (none at depth <= 8, 2 MiB at depth 12, 64 MiB at depth 15). Build O(voxels); memory 32-64 B per voxel (at
-// most half full).
+// 2^(3D + 3 - 28) lines (none at depth <= 8, 128 KiB at depth 12, 64 MiB at depth 15).
+// Build O(voxels); memory 32-64 B per voxel (at most half full).
 #pragma once
 #include <algorithm>
 #include <bit>
@@ -110,7 +114,9 @@ class LeafAnswers {
   }
   const void* line_of(const Address& a) const { return &lines_[a.line]; }  // to prefetch
   // A normal as the table's normal test sees it (to compute its test outside the table).
-  static vec3 stored_normal(const vec3& n) { return vec3(half_to_float(signed_half(n.x)), half_to_float(signed_half(n.y)), half_to_float(signed_half(n.z))); }
+  static vec3 stored_normal(const vec3& n) {
+    return vec3(half_to_float(signed_half(n.x)), half_to_float(signed_half(n.y)), half_to_float(signed_half(n.z)));
+  }
 
   // The first voxel of the cell (leaf order) whose stored normal's dot with n exceeds min_cos;
   // found: its irradiance.
