@@ -130,19 +130,25 @@ class LeafAnswers {
     if (home.tag[kSlots - 1] == kEmpty) return false;  // not full: the cell has no more voxels
     return find_spilled(a, n, min_cos, out);
   }
-  // Batched queries: a chunk's home lines all requested before the first is read, so their misses
-  // overlap; then done(i, address) for each i in order (it calls find).
-  template <class Position, class Done>
+  // Batched queries, software-pipelined: query i's home line is requested kAhead queries before
+  // find reads it, so about kAhead misses overlap, from the first query of a batch to its last
+  // (requesting a whole chunk first and then reading it waits at every chunk's start). done(i,
+  // address) for each i in order (it calls find).
+  template <std::size_t kAhead = 32, class Position, class Done>
   void for_each_address_batched(std::size_t n, Position&& position, Done&& done) const {
-    constexpr std::size_t kChunk = 64;
-    Address address[kChunk];
-    for (std::size_t b = 0; b < n; b += kChunk) {
-      const std::size_t m = std::min(kChunk, n - b);
-      for (std::size_t i = 0; i < m; ++i) {
-        address[i] = address_at(position(b + i));
-        __builtin_prefetch(line_of(address[i]));
+    Address ahead[kAhead];
+    for (std::size_t i = 0; i < std::min(n, kAhead); ++i) {
+      ahead[i] = address_at(position(i));
+      __builtin_prefetch(line_of(ahead[i]));
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      Address& slot = ahead[i % kAhead];
+      const Address a = slot;
+      if (i + kAhead < n) {
+        slot = address_at(position(i + kAhead));
+        __builtin_prefetch(line_of(slot));
       }
-      for (std::size_t i = 0; i < m; ++i) done(b + i, address[i]);
+      done(i, a);
     }
   }
   std::size_t memory_bytes() const { return lines_.size() * sizeof(Line); }
