@@ -18,11 +18,14 @@
 // (time ~ 210 ns x instructions / ~130). So the query is few instructions with one data-dependent
 // branch: the cell by vector compares, the four tags and the four normal tests at once (three
 // half conversions and a dot product), the first slot that passes both by bit arithmetic, one
-// more half conversion for the answer, no calls. Measured at f5a7027 (bench_stores --csv --rounds
-// 5, cornell_bunnies, 2.73M photons, 147,456 gather hits, 1 thread, one process): single query at
-// depth 9 99.5 ns against kd_precomputed's 1234 (12.4x; the descent 456), depth 10 132 (9.3x),
-// batched 41.0 (the descent 98.0); the previous layout (3aff80f: 10:10:10 integer normals tested
-// one slot at a time) measured 207 ns single here.
+// more half conversion for the answer, no calls. Measured (bench_stores --csv --rounds 5,
+// cornell_bunnies, 2.73M photons, 147,456 gather hits, 1 thread, one process per line):
+//   f5a7027: depth 9 single 99.5 ns vs kd_precomputed 1234 (12.4x), depth 10 132 (9.3x), batched 41.0
+//   dea5dba: depth 9 single 70.0 ns vs kd_precomputed 1165 (16.6x), depth 10 85.7 (13.6x), batched 28.0
+// (the descent: 456 / 251 single, 98.0 / 70.1 batched; the previous layout, 3aff80f, with 10:10:10
+// integer normals tested one slot at a time: 207 single). The single query swings with the
+// machine (it is window-bound, and the SMT sibling shares the window); the miss-bound
+// kd_precomputed does not, so the ratio moves with it.
 // Precision: normals to half precision (the normal test's dot to about 5e-4), each channel to
 // 2^-11 relative, values below 2^-39 of the store's largest irradiance to zero: far below any
 // estimate's noise. Depth at most 15; the tag has 28 bits, so the table has at least
