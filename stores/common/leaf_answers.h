@@ -1,10 +1,10 @@
 // LeafAnswers: a VoxelOctree's voxels with their answers inline, for nearest lookups in one
 // dependent miss. A hash of leaf cells, open addressing by cache lines: a line holds four voxels
 // as columns (four 32-bit tags, four irradiances as three IEEE halves of a power-of-two-scaled
-// value, four normals as halves, a column per axis). A cell's code (x | y << D | z << 2D,
-// n = 3D bits) times an odd constant mod 2^n is a bijection: the product's top bits pick the home
-// line (Fibonacci hashing), its other bits are the tag, so line and tag together name the cell
-// with no key stored. A line is filled slot by slot (an unused slot's tag is kEmpty, which no
+// value, four normals as halves, a column per axis). A cell's code (x | y << S | z << 2S with
+// S = D + 1, n = 3S bits, so that the coordinate 2^D can stand for "outside") times an odd
+// constant mod 2^n is a bijection: the product's top bits pick the home line (Fibonacci hashing),
+// its other bits are the tag, so line and tag together name the cell with no key stored. A line is filled slot by slot (an unused slot's tag is kEmpty, which no
 // cell has) and a full line spills into the next; a spilled voxel's tag carries its distance from
 // home in its top four bits, so it never matches another home's cell. A cell's voxels follow the
 // probe sequence in leaf order, so "the first voxel of the cell whose normal passes" is the
