@@ -63,10 +63,11 @@ class LeafAnswers {
   void build(const VoxelOctree& octree, Voxel&& voxel, bool keep_unlit = true) {
     if (octree.depth() > kMaxDepth) throw std::invalid_argument("LeafAnswers: depth above 15");
     depth_ = octree.depth();
-    code_bits_ = 3 * (depth_ + 1);
-    origin_ = octree.origin();
-    inv_side_ = 1.0f / octree.voxel_side();  // as VoxelOctree's: the same cells, to the last bit
-    const float origin4[4] = {origin_.x, origin_.y, origin_.z, 0.0f}, inv4[4] = {inv_side_, inv_side_, inv_side_, 1.0f};
+    const int code_bits = 3 * (depth_ + 1);
+    multiplier_ = ((0x9E3779B97F4A7C15ull >> (64 - code_bits)) | 1u) << (64 - code_bits);  // odd mod 2^n, at the top
+    const vec3 o = octree.origin();
+    const float inv_side = 1.0f / octree.voxel_side();  // as VoxelOctree's: the same cells, to the last bit
+    const float origin4[4] = {o.x, o.y, o.z, 0.0f}, inv4[4] = {inv_side, inv_side, inv_side, 1.0f};
     std::copy(origin4, origin4 + 4, origin4_);
     std::copy(inv4, inv4 + 4, inv_side4_);
     std::fill(outside4_, outside4_ + 4, 1u << depth_);
@@ -84,7 +85,7 @@ class LeafAnswers {
     // At most half full. A voxel spilled more than kMaxSpill lines from home cannot be tagged:
     // double the table and refill (never seen at half load; it bounds the probe sequence).
     std::size_t lines = std::bit_ceil(std::max<std::size_t>(4, 2 * octree.voxel_count() / kSlots));
-    lines = std::max(lines, std::size_t{1} << std::max(0, code_bits_ - kTagBits));
+    lines = std::max(lines, std::size_t{1} << std::max(0, code_bits - kTagBits));
     while (!fill(octree, voxel, keep_unlit, lines)) lines *= 2;
   }
 
@@ -99,7 +100,7 @@ class LeafAnswers {
     const std::uint64_t xy = static_cast<std::uint64_t>(_mm_cvtsi128_si64(c));
     const std::uint32_t cell[3] = {static_cast<std::uint32_t>(xy), static_cast<std::uint32_t>(xy >> 32), static_cast<std::uint32_t>(_mm_extract_epi32(c, 2))};
 #else
-    const vec3 f = glm::floor((x - origin_) * inv_side_);
+    const vec3 f = glm::floor((x - vec3(origin4_[0], origin4_[1], origin4_[2])) * inv_side4_[0]);
     const float out = static_cast<float>(1u << depth_);
     auto axis = [&](float t) { return t >= 0.0f && t < out ? static_cast<std::uint32_t>(t) : 1u << depth_; };  // NaN: out
     const std::uint32_t cell[3] = {axis(f.x), axis(f.y), axis(f.z)};
@@ -212,7 +213,6 @@ class LeafAnswers {
   bool fill(const VoxelOctree& octree, Voxel& voxel, bool keep_unlit, std::size_t lines) {
     line_bits_ = std::countr_zero(lines);
     home_shift_ = 64 - line_bits_;
-    multiplier_ = ((0x9E3779B97F4A7C15ull >> (64 - code_bits_)) | 1u) << (64 - code_bits_);  // odd mod 2^n, at the top
     lines_.assign(lines, Line{});
     bool ok = true;
     const std::uint32_t top = (1u << depth_) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
@@ -286,10 +286,9 @@ class LeafAnswers {
     return (h & 0x8000u) ? -magnitude : magnitude;
   }
 
-  int depth_ = 1, code_bits_ = 6, line_bits_ = 2, home_shift_ = 62;
-  vec3 origin_{0.0f};
-  float inv_side_ = 1.0f;
-  alignas(16) float origin4_[4] = {}, inv_side4_[4] = {1.0f, 1.0f, 1.0f, 1.0f};  // as loaded by the query
+  int depth_ = 1, line_bits_ = 2, home_shift_ = 62;  // home_shift_ = 64 - line_bits_, kept for the query
+  // The query's constants as it loads them: the cube's origin, 1 / voxel side, 2^D.
+  alignas(16) float origin4_[4] = {}, inv_side4_[4] = {1.0f, 1.0f, 1.0f, 1.0f};
   alignas(16) std::uint32_t outside4_[4] = {2, 2, 2, 2};
   std::uint64_t multiplier_ = 1;
   big_vector<Line> lines_;
