@@ -1,6 +1,8 @@
 // bench_tracers: build time, memory and rays/s of every tracer on one scene, same rays, same
 // process. `--csv` prints the machine-readable summary (one row per tracer, ray kind, thread
-// count; rows kd_wald_scalar and kd_mt_scalar for the kd-trees without packets; the
+// count; rows kd_wald_scalar and kd_mt_scalar for the kd-trees without packets; ray kind
+// primary_packet: the primary rays traced 16 at a time through intersect_packet, for the
+// tracers that have it, against the same rays one by one in the same 4x4-block order; the
 // triangle-test microbenchmark); without it, Google Benchmark runs the same
 // workloads as registered benchmarks.
 //   bench_tracers [--csv] [--scene FILE] [--gather N] [--primary WxH]
@@ -39,6 +41,26 @@ double trace_all(const T& tracer, const std::vector<Ray>& rays, int threads, std
   parallel_for(rays.size(), threads, 4096, [&](std::size_t b, std::size_t e, int) {
     std::size_t h = 0;
     for (std::size_t i = b; i < e; ++i) h += tracer.intersect(rays[i]).found();
+    hit_count += h;
+  });
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (hits) *hits = hit_count;
+  return s;
+}
+
+// The blocks of 16 rays through intersect_packet (PacketTracer) as the gatherer traces them.
+template <class T>
+double trace_packets(const T& tracer, const RayBlocks& blocks, int threads, std::size_t* hits = nullptr) {
+  std::atomic<std::size_t> hit_count{0};
+  auto t0 = std::chrono::steady_clock::now();
+  parallel_for(blocks.start.size() - 1, threads, 256, [&](std::size_t b, std::size_t e, int) {
+    std::size_t h = 0;
+    Hit out[kRayPacket];
+    for (std::size_t i = b; i < e; ++i) {
+      const int n = static_cast<int>(blocks.start[i + 1] - blocks.start[i]);
+      tracer.intersect_packet(blocks.rays.data() + blocks.start[i], out, n);
+      for (int l = 0; l < n; ++l) h += out[l].found();
+    }
     hit_count += h;
   });
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -106,7 +128,9 @@ double time_triangle_test(const Scene& scene, const std::vector<Ray>& rays, cons
 
 int run_csv(const Options& opt) {
   Scene scene = load_scene(opt.scene);
-  std::vector<Ray> primary = primary_rays(scene, opt.primary_w, opt.primary_h);
+  // Primary rays in the gatherer's 4x4 blocks, for single rays and packets alike.
+  const RayBlocks blocks = primary_ray_blocks(scene, opt.primary_w, opt.primary_h);
+  const std::vector<Ray>& primary = blocks.rays;
   std::vector<Ray> gather = gather_rays(scene, opt.gather, kGatherSeed);
   const std::string stamp = provenance_columns(opt.scene, kGatherSeed);  // on every row
   std::printf("tracer,ray_kind,threads,mrays_per_s,build_s,bytes_per_triangle,rays,hits,triangles,commit,scene,seed\n");
@@ -126,27 +150,42 @@ int run_csv(const Options& opt) {
     if (t == tracers.size()) return f(wald_scalar);
     return f(mt_scalar);
   };
-  const char* kinds[2] = {"primary", "gather"};
-  std::vector<double> best(names.size() * 2 * 3, kInf);  // [tracer][kind][threads]
-  std::vector<std::size_t> hits(names.size() * 2, 0);
+  constexpr int kKinds = 3;
+  const char* kinds[kKinds] = {"primary", "gather", "primary_packet"};
+  std::vector<double> best(names.size() * kKinds * 3, kInf);  // [tracer][kind][threads]
+  std::vector<std::size_t> hits(names.size() * kKinds, 0);
+  // Kind 2 exists only for packet tracers; returns false where it does not.
+  auto time_kind = [&](const auto& tr, int kind, int threads, std::size_t* h) -> double {
+    if (kind == 2) {
+      if constexpr (PacketTracer<std::decay_t<decltype(tr)>>) return trace_packets(tr, blocks, threads, h);
+      else return -1.0;
+    }
+    return trace_all(tr, kind == 0 ? primary : gather, threads, h);
+  };
   for (std::size_t t = 0; t < names.size(); ++t)
-    with_any(t, [&](const auto& tr) { trace_all(tr, primary, 1), trace_all(tr, gather, 1); });  // warm pages once
+    with_any(t, [&](const auto& tr) {  // warm pages once
+      for (int kind = 0; kind < kKinds; ++kind) time_kind(tr, kind, 1, nullptr);
+    });
   for (int round = 0; round < 5; ++round)
     for (std::size_t t = 0; t < names.size(); ++t)
-      for (int kind = 0; kind < 2; ++kind)
+      for (int kind = 0; kind < kKinds; ++kind)
         for (int threads : {1, 2})
           with_any(t, [&](const auto& tr) {
-            double& b = best[(t * 2 + kind) * 3 + threads];
-            b = std::min(b, trace_all(tr, kind == 0 ? primary : gather, threads, &hits[t * 2 + kind]));
+            double& b = best[(t * kKinds + kind) * 3 + threads];
+            const double s = time_kind(tr, kind, threads, &hits[t * kKinds + kind]);
+            if (s >= 0) b = std::min(b, s);
           });
   for (std::size_t t = 0; t < names.size(); ++t)
     with_any(t, [&](const auto& tr) {
-      for (int kind = 0; kind < 2; ++kind) {
-        const auto& rays = kind == 0 ? primary : gather;
-        for (int threads : {1, 2})
+      for (int kind = 0; kind < kKinds; ++kind) {
+        const auto& rays = kind == 1 ? gather : primary;
+        for (int threads : {1, 2}) {
+          const double b = best[(t * kKinds + kind) * 3 + threads];
+          if (b == kInf) continue;  // no packets in this tracer
           std::printf("%s,%s,%d,%.4f,%.4f,%.1f,%zu,%zu,%zu,%s\n", names[t].c_str(), kinds[kind], threads,
-                      rays.size() / best[(t * 2 + kind) * 3 + threads] * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris,
-                      rays.size(), hits[t * 2 + kind], scene.triangles.size(), stamp.c_str());
+                      rays.size() / b * 1e-6, tr.build_seconds(), tr.memory_bytes() / tris, rays.size(),
+                      hits[t * kKinds + kind], scene.triangles.size(), stamp.c_str());
+        }
       }
     });
   std::fflush(stdout);

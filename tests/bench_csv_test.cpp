@@ -48,19 +48,24 @@ TEST(BenchTracersCsv, RowsCarryTheDocumentedColumnsAndEveryTracerHitsTheSameRays
     ASSERT_EQ(f.size(), header.size()) << line;
     const std::string& kind = f[col["ray_kind"]];
     if (kind == "triangle_test") continue;
-    ASSERT_TRUE(kind == "primary" || kind == "gather") << line;
+    ASSERT_TRUE(kind == "primary" || kind == "gather" || kind == "primary_packet") << line;
     const double rate = std::stod(f[col["mrays_per_s"]]);
     EXPECT_TRUE(std::isfinite(rate) && rate > 0) << line;
     EXPECT_GT(std::stod(f[col["bytes_per_triangle"]]), 0) << line;
     EXPECT_EQ(f[col["scene"]], "cornell.toml");
     ++rows[f[col["tracer"]] + "/" + kind];
-    auto [it, first] = hits.emplace(kind, f[col["hits"]]);
+    // Packets trace the primary rays: the same hits.
+    auto [it, first] = hits.emplace(kind == "primary_packet" ? "primary" : kind, f[col["hits"]]);
     if (!first) {
       EXPECT_EQ(f[col["hits"]], it->second) << line;
     }
   }
   for (const char* tracer : {"kd_wald", "kd_mt", "embree"})
     for (const char* kind : {"primary", "gather"}) EXPECT_EQ((rows[std::string(tracer) + "/" + kind]), 2) << tracer << kind;
+  // Packet rows for the tracers with a packet path only.
+  EXPECT_EQ(rows["kd_wald/primary_packet"], 2);
+  EXPECT_EQ(rows["kd_mt/primary_packet"], 2);
+  EXPECT_EQ(rows["embree/primary_packet"], 0);
 }
 
 }  // namespace

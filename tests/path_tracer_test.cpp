@@ -112,6 +112,38 @@ TEST(Gatherer, ImagesAreBitIdenticalForOneAndTwoThreads) {
   }
 }
 
+// The tracer without its packet path: the gatherer then traces one ray at a time.
+struct OneRayAtATime {
+  const KdWaldTracer& tracer;
+  Hit intersect(const Ray& r) const { return tracer.intersect(r); }
+  bool occluded(const Ray& r) const { return tracer.occluded(r); }
+  double build_seconds() const { return 0; }
+  std::size_t memory_bytes() const { return 0; }
+};
+static_assert(Tracer<OneRayAtATime> && !PacketTracer<OneRayAtATime> && PacketTracer<KdWaldTracer>);
+
+TEST(Gatherer, DirectVisualizationInPacketsEqualsOneRayAtATime) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PhotonParams php;
+  php.emitted = 50000;
+  php.progress = false;
+  KdKnnStore store;
+  store.build(scene, trace_photon_list(scene, tracer, php), KdKnnParams{});
+  GatherParams gp;
+  gp.mode = RenderMode::direct_visualization;
+  gp.width = 37;  // partial 4x4 blocks and 16x16 tiles at the right and bottom
+  gp.height = 29;
+  gp.spp = 3;
+  gp.progress = false;
+  GatherStats sp, ss;
+  Image packets = render_gather(scene, tracer, store, gp, &sp);
+  Image single = render_gather(scene, OneRayAtATime{tracer}, store, gp, &ss);
+  EXPECT_EQ(0, std::memcmp(packets.pixels.data(), single.pixels.data(), packets.pixels.size() * sizeof(Rgb)));
+  EXPECT_EQ(sp.queries, ss.queries);
+  EXPECT_GT(mean_luminance(packets), 0.0);
+}
+
 TEST(Gatherer, RecordsGatherHitQueryPointsInTileOrder) {
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);

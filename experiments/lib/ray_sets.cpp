@@ -19,6 +19,23 @@ std::vector<Ray> primary_rays(const Scene& scene, int width, int height) {
   return rays;
 }
 
+RayBlocks primary_ray_blocks(const Scene& scene, int width, int height) {
+  Camera cam = scene.camera;
+  cam.width = width;
+  cam.height = height;
+  cam.prepare();
+  RayBlocks b;
+  b.rays.reserve(static_cast<std::size_t>(width) * height);
+  for (int by = 0; by < height; by += 4)
+    for (int bx = 0; bx < width; bx += 4) {
+      b.start.push_back(static_cast<std::uint32_t>(b.rays.size()));
+      for (int y = by; y < std::min(by + 4, height); ++y)
+        for (int x = bx; x < std::min(bx + 4, width); ++x) b.rays.push_back(cam.generate(x + 0.5f, y + 0.5f));
+    }
+  b.start.push_back(static_cast<std::uint32_t>(b.rays.size()));
+  return b;
+}
+
 std::vector<SurfaceSample> area_samples(const Scene& scene, std::size_t count, std::uint64_t seed) {
   std::vector<double> cdf(scene.triangles.size());
   double acc = 0;

@@ -5,6 +5,8 @@
 //                         E_direct by light sampling, N cosine-distributed gather rays whose hits
 //                         are lit from the store; emitters seen by gather rays are not counted
 //                         again (light sampling has them).
+// Direct visualization traces 4x4 pixel blocks as packets where the tracer has them
+// (PacketTracer: the same hits) and queries each block's hits as one batch.
 // Pixels: spp stratified jittered samples, gather directions on a Fibonacci lattice with a
 // per-pixel Cranley-Patterson shift. Pixel p draws from stream (seed, p): deterministic for any
 // thread count. Threads take 16x16 tiles. The gather hits of a pixel sample go to the store as
@@ -104,10 +106,58 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
       };
       thread_local std::vector<QueryPoint> pts;
       thread_local std::vector<Rgb> albedo, answer;
-      pts.resize(std::max(1, p.gather_rays));
+      pts.resize(std::max(kRayPacket, p.gather_rays));
       albedo.resize(pts.size());
       answer.resize(pts.size());
       const int x0 = static_cast<int>(tile % tiles_x) * kTile, y0 = static_cast<int>(tile / tiles_x) * kTile;
+      if (p.mode == RenderMode::direct_visualization) {
+        // 4x4 pixel blocks: their primary rays share the eye, so a packet tracer traces them
+        // together, and their hits go to the store as one batch.
+        thread_local std::vector<Pcg32> rngs;
+        for (int by = y0; by < std::min(y0 + kTile, cam.height); by += 4) {
+          for (int bx = x0; bx < std::min(x0 + kTile, cam.width); bx += 4) {
+            int px[kRayPacket], py[kRayPacket], lanes = 0;
+            rngs.clear();
+            for (int y = by; y < std::min(by + 4, cam.height); ++y)
+              for (int x = bx; x < std::min(bx + 4, cam.width); ++x, ++lanes) {
+                px[lanes] = x, py[lanes] = y;
+                rngs.emplace_back(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
+              }
+            Rgb sum[kRayPacket], emitted[kRayPacket];
+            for (Rgb& v : sum) v = Rgb(0.0f);
+            Ray rays[kRayPacket];
+            Hit hits[kRayPacket];
+            int lane_of[kRayPacket];
+            for (int s = 0; s < p.spp; ++s) {
+              for (int l = 0; l < lanes; ++l) {
+                float ju, jv;
+                detail::stratified_2d(s, p.spp, rngs[l].uniform(), rngs[l].uniform(), ju, jv);
+                rays[l] = cam.generate(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
+              }
+              if constexpr (PacketTracer<T>) tracer.intersect_packet(rays, hits, lanes);
+              else for (int l = 0; l < lanes; ++l) hits[l] = tracer.intersect(rays[l]);
+              std::size_t found = 0;
+              for (int l = 0; l < lanes; ++l) {
+                if (!hits[l].found()) continue;
+                const SurfacePoint sp = surface_at(scene, rays[l], hits[l]);
+                const Material& m = scene.material(hits[l].prim);
+                emitted[found] = sp.front ? m.emission : Rgb(0.0f);
+                albedo[found] = m.albedo;
+                lane_of[found] = l;
+                pts[found++] = QueryPoint{sp.position, sp.normal};
+              }
+              if (found) query(pts.data(), answer.data(), found);
+              for (std::size_t h = 0; h < found; ++h) sum[lane_of[h]] += emitted[h] + albedo[h] / kPi * answer[h];
+            }
+            for (int l = 0; l < lanes; ++l) img.at(px[l], py[l]) = sum[l] / static_cast<float>(p.spp);
+          }
+        }
+        total_queries += queries;
+        timed_queries += timed;
+        timed_ns += static_cast<long long>(ns);
+        if (p.progress) progress.add(1);
+        continue;
+      }
       for (int y = y0; y < std::min(y0 + kTile, cam.height); ++y) {
         for (int x = x0; x < std::min(x0 + kTile, cam.width); ++x) {
           Pcg32 rng(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
@@ -121,11 +171,7 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
             const SurfacePoint sp = surface_at(scene, ray, hit);
             const Material& m = scene.material(hit.prim);
             Rgb l = sp.front ? m.emission : Rgb(0.0f);
-            if (p.mode == RenderMode::direct_visualization) {
-              pts[0] = QueryPoint{sp.position, sp.normal};
-              query(pts.data(), answer.data(), 1);
-              l += m.albedo / kPi * answer[0];
-            } else {
+            {
               Rgb e = direct_irradiance(scene, tracer, sp, rng, p.direct_samples);
               Rgb indirect(0.0f);
               const vec3 origin = offset_origin(sp.position, sp.normal);

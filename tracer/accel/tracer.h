@@ -21,9 +21,17 @@ concept Tracer = requires(const T& t, const Ray& r) {
   { t.memory_bytes() } -> std::convertible_to<std::size_t>;
 };
 
+// A tracer that also traces packets of up to kRayPacket rays of one origin together, each hit
+// the one intersect() gives (the gatherer's primary rays use it where it exists).
+template <class T>
+concept PacketTracer = Tracer<T> && requires(const T& t, const Ray* rays, Hit* hits, int n) {
+  t.intersect_packet(rays, hits, n);
+};
+
 static_assert(Tracer<KdWaldTracer>);
 static_assert(Tracer<KdMtTracer>);
 static_assert(Tracer<EmbreeTracer>);
+static_assert(PacketTracer<KdWaldTracer> && PacketTracer<KdMtTracer>);
 
 using AnyTracer = std::variant<std::unique_ptr<KdWaldTracer>, std::unique_ptr<KdMtTracer>,
                                std::unique_ptr<EmbreeTracer>>;

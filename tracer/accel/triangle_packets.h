@@ -15,12 +15,14 @@
 // Cost per packet: about 50 vector operations for Wald (12 of them the per-lane axis blends),
 // 60 for Moller-Trumbore, one branch; packets of 12 and 10 cache lines (ids read on a hit only).
 #pragma once
+#include <cmath>
 #include <cstring>
 #include <utility>
 #if defined(__AVX__)
 #include <immintrin.h>
 #endif
 
+#include "tracer/accel/ray_packet.h"
 #include "tracer/accel/triangle_mt.h"
 #include "tracer/accel/triangle_wald.h"
 
@@ -155,6 +157,54 @@ struct WaldPacketTest {
     const vint accept = (t_scaled < hit.t * scale) & (t_scaled > tmin * scale) & (least >= -slack) &
                         (beta + gamma <= scale + slack);
     return take_nearest(accept, t_scaled, beta, gamma, scale, r.prim, hit);
+  }
+
+  // The record's triangles one by one, each against all rays of a packet (the lanes in
+  // `active`): per (ray, triangle) the arithmetic of intersect() above, and per ray the hit
+  // intersect() would take from this record (the nearest accepted triangle, the first on ties,
+  // accepted against the hit before the record), so a ray's hit is the same bit for bit.
+  // About 40 vector operations per triangle for all 16 rays, against 50 per ray and record.
+  static void intersect_rays(const Record& r, const RayLanes& ray, raypacket::rint active, HitLanes& hit) {
+    using namespace raypacket;
+    const rfloat inf = broadcast(kInf);
+    rfloat best = inf, best_t = inf, best_u = inf, best_v = inf, best_inv = inf;
+    rint best_prim = (rint){} + static_cast<std::int32_t>(kNoPrim), taken = (rint){};
+    for (int j = 0; j < kPacketLanes && r.prim[j] != kNoPrim; ++j) {
+      const int k = std::signbit(r.slack_u[j]) ? 0 : (std::signbit(r.slack_v[j]) ? 1 : 2);  // as k0, k1 above
+      const int ua = k == 2 ? 0 : k + 1, va = k == 0 ? 2 : k - 1;
+      const rfloat ok = ray.o[k], ou = ray.o[ua], ov = ray.o[va];
+      const rfloat dk = ray.d[k], du_ = ray.d[ua], dv_ = ray.d[va];
+      const rfloat n_u = broadcast(r.n_u[j]), n_v = broadcast(r.n_v[j]);
+      const rfloat du = ou - broadcast(r.a_u[j]), dv = ov - broadcast(r.a_v[j]);
+      const rfloat denom = dk + n_u * du_ + n_v * dv_;
+      const rfloat t_num = (broadcast(r.a_k[j]) - ok) - n_u * du - n_v * dv;
+      const rfloat scale = (rfloat)((rint)denom & 0x7fffffff);
+      const rfloat t_scaled = (rfloat)((rint)t_num ^ ((rint)denom & static_cast<std::int32_t>(0x80000000u)));
+      const rfloat hu = du * scale + t_scaled * du_;
+      const rfloat hv = dv * scale + t_scaled * dv_;
+      const rfloat beta = hu * broadcast(r.b_nu[j]) + hv * broadcast(r.b_nv[j]);
+      const rfloat gamma = hu * broadcast(r.c_nu[j]) + hv * broadcast(r.c_nv[j]);
+      const rfloat au = du * broadcast(r.slack_u[j]), av = dv * broadcast(r.slack_v[j]);
+      const rfloat slack = scale * (kEdgeSlack + ((rfloat)((rint)au & 0x7fffffff) + (rfloat)((rint)av & 0x7fffffff)));
+      const rfloat least = beta < gamma ? beta : gamma;
+      const rint accept = active & (t_scaled < hit.t * scale) & (t_scaled > ray.tmin * scale) & (least >= -slack) &
+                          (beta + gamma <= scale + slack);
+      if (bits(accept) == 0) continue;
+      const rfloat inv = 1.0f / scale;
+      const rfloat t = t_scaled * inv;
+      const rint take = accept & ((t < best) | ~taken);
+      best = take ? t : best;
+      best_t = take ? t_scaled : best_t;
+      best_u = take ? beta : best_u;
+      best_v = take ? gamma : best_v;
+      best_inv = take ? inv : best_inv;
+      best_prim = take ? (rint){} + static_cast<std::int32_t>(r.prim[j]) : best_prim;
+      taken |= take;
+    }
+    hit.t = taken ? best_t * best_inv : hit.t;
+    hit.u = taken ? best_u * best_inv : hit.u;
+    hit.v = taken ? best_v * best_inv : hit.v;
+    hit.prim = taken ? best_prim : hit.prim;
   }
 };
 

@@ -1,0 +1,120 @@
+// Ray packets through the kd-tree: up to kRayPacket rays that share an origin (a pinhole
+// camera's primary rays of a 4x4 pixel block) descend together, so a node is fetched and its
+// split distances computed once for all of them in vector registers (Wald, Slusallek, Benthin
+// and Wagner 2001, "Interactive rendering with coherent ray tracing", section 4.2).
+// Each ray takes exactly its single-ray path (KdTree::traverse): at an inner node a lane goes
+// to the near child, the far child or both by traverse's own three tests, and the packet visits
+// a child if any lane does, the lanes that do not being masked out; a lane stops where its
+// single-ray traversal would (its hit before the node's entry distance). A leaf's triangles
+// are tested one at a time against all lanes where the test has that form
+// (WaldPacketTest::intersect_rays), else lane by lane with traverse's own test; either takes,
+// per ray, the hit traverse takes, so every ray's hit equals intersect()'s bit for bit. The near-far order must be the packet's common one: a
+// lane whose order differs (its origin on the split plane, or rays of different origins) leaves
+// the packet and is traced alone at the end.
+// Cost per packet: one node visit per node any lane visits (about 30 vector operations) plus
+// each lane's leaf tests; for coherent rays the node visits are shared by all 16, and a primary
+// ray's cost falls to its leaf tests (bench_tracers' primary_packet row).
+#pragma once
+#include "tracer/accel/kdtree.h"
+#include "tracer/accel/ray_packet.h"
+
+namespace octgi {
+
+template <class Test>
+void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
+  using namespace raypacket;
+  alignas(64) float o[3][kRayPacket], d[3][kRayPacket], inv[3][kRayPacket], tmin[kRayPacket];
+  alignas(64) float t0s[kRayPacket], t1s[kRayPacket], hit_t[kRayPacket];
+  unsigned live = 0;
+  for (int l = 0; l < kRayPacket; ++l) {
+    // Unused lanes get a harmless ray and stay out of every mask.
+    const Ray r = l < n ? rays[l] : Ray{vec3(0.0f), vec3(1.0f), 0.0f, 0.0f};
+    for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a], inv[a][l] = 1.0f / r.dir[a];
+    t0s[l] = 0.0f, t1s[l] = 0.0f, hit_t[l] = r.tmax, tmin[l] = r.tmin;
+    if (l < n && clip_to_bounds(r, t0s[l], t1s[l])) live |= 1u << l;
+  }
+  const RayLanes lanes_in{{load(o[0]), load(o[1]), load(o[2])}, {load(d[0]), load(d[1]), load(d[2])}, load(tmin)};
+  const rfloat* O = lanes_in.o;
+  const rfloat* D = lanes_in.d;
+  const rfloat INV[3] = {load(inv[0]), load(inv[1]), load(inv[2])};
+  HitLanes hit{load(hit_t), rfloat{}, rfloat{}, (rint){} + static_cast<std::int32_t>(kNoPrim)};
+  rfloat t0 = load(t0s), t1 = load(t1s);
+  struct Todo {
+    rfloat t0, t1;
+    std::uint32_t node;
+    unsigned lanes;
+  };
+  Todo stack[64];
+  int sp = 0;
+  std::uint32_t index = 0;
+  unsigned active = live, ended = 0, alone = 0;
+  for (;;) {
+    // traverse's "if (hit.t < t0) break", lane by lane: a lane that stops stays stopped.
+    const unsigned stop = active & bits(hit.t < t0);
+    ended |= stop;
+    active &= ~stop;
+    if (active != 0) {
+      const KdNode& node = nodes_[index];
+      if (!node.leaf()) {
+        const int a = node.axis();
+        const rfloat split = node.split - rfloat{};
+        const rfloat t_plane = (split - O[a]) * INV[a];
+        const unsigned below = active & bits((O[a] < split) | ((O[a] == split) & (D[a] <= 0.0f)));
+        if (below != 0 && below != active) {  // lanes of the other order go alone
+          const unsigned odd = (below & (active & -active)) ? active & ~below : below;
+          alone |= odd;
+          ended |= odd;
+          active &= ~odd;
+        }
+        const bool below_first = (below & active) != 0;
+        const std::uint32_t first = node.children() + (below_first ? 0u : 1u);
+        const std::uint32_t second = node.children() + (below_first ? 1u : 0u);
+        const rint near_only = (t_plane > t1) | (t_plane <= 0.0f);
+        const rint far_only = ~near_only & (t_plane < t0);
+        const rint both = ~near_only & ~far_only;
+        const unsigned go_near = active & bits(near_only | both), go_far = active & bits(far_only | both);
+        if (go_far == 0) {
+          index = first;
+        } else if (go_near == 0) {
+          index = second;
+        } else {
+          stack[sp++] = Todo{both ? t_plane : t0, t1, second, go_far};
+          t1 = both ? t_plane : t1;
+          index = first;
+          active = go_near;
+        }
+        continue;
+      }
+      const Record* rec = records_.data() + node.first_ref;
+      const std::uint32_t count = (node.count() + kLanes - 1) / kLanes;
+      if constexpr (requires { Test::intersect_rays(*rec, lanes_in, hit.prim, hit); }) {
+        const rint mask = lanes(active);
+        for (std::uint32_t i = 0; i < count; ++i) Test::intersect_rays(rec[i], lanes_in, mask, hit);
+      } else {
+        for (unsigned m = active; m != 0; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          const float ol[3] = {o[0][l], o[1][l], o[2][l]}, dl[3] = {d[0][l], d[1][l], d[2][l]};
+          Hit h{hit.t[l], static_cast<std::uint32_t>(hit.prim[l]), hit.u[l], hit.v[l]};
+          for (std::uint32_t i = 0; i < count; ++i) Test::intersect(rec[i], ol, dl, tmin[l], h);
+          hit.t[l] = h.t, hit.u[l] = h.u, hit.v[l] = h.v, hit.prim[l] = static_cast<std::int32_t>(h.prim);
+        }
+      }
+    }
+    if (sp == 0) break;
+    --sp;
+    index = stack[sp].node;
+    active = stack[sp].lanes & ~ended;
+    t0 = stack[sp].t0;
+    t1 = stack[sp].t1;
+  }
+  for (int l = 0; l < n; ++l) {
+    if (alone & (1u << l)) {
+      hits[l] = intersect(rays[l]);
+    } else {
+      hits[l] = Hit{hit.t[l], static_cast<std::uint32_t>(hit.prim[l]), hit.u[l], hit.v[l]};
+      if (hits[l].prim == kNoPrim) hits[l].t = kInf;
+    }
+  }
+}
+
+}  // namespace octgi
