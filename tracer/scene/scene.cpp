@@ -15,13 +15,6 @@ void Camera::prepare() {
   tan_half_ = std::tan(glm::radians(fov_deg) * 0.5f);
 }
 
-Ray Camera::generate(float px, float py) const {
-  float aspect = static_cast<float>(width) / static_cast<float>(height);
-  float sx = (2.0f * px / static_cast<float>(width) - 1.0f) * tan_half_ * aspect;
-  float sy = (2.0f * py / static_cast<float>(height) - 1.0f) * tan_half_;
-  return Ray{eye, glm::normalize(forward_ + sx * right_ + sy * down_), 0.0f, kInf};
-}
-
 float Scene::triangle_area(std::uint32_t prim) const {
   const Triangle& t = triangles[prim];
   return 0.5f * glm::length(glm::cross(t.v1 - t.v0, t.v2 - t.v0));
