@@ -24,21 +24,32 @@ template <class Test>
 void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
   using namespace raypacket;
   alignas(64) float o[3][kRayPacket], d[3][kRayPacket], inv[3][kRayPacket], tmin[kRayPacket];
-  alignas(64) float t0s[kRayPacket], t1s[kRayPacket], hit_t[kRayPacket];
+  alignas(64) float hit_t[kRayPacket];
   unsigned live = 0;
   for (int l = 0; l < kRayPacket; ++l) {
     // Unused lanes get a harmless ray and stay out of every mask.
     const Ray r = l < n ? rays[l] : Ray{vec3(0.0f), vec3(1.0f), 0.0f, 0.0f};
     for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a], inv[a][l] = 1.0f / r.dir[a];
-    t0s[l] = 0.0f, t1s[l] = 0.0f, hit_t[l] = r.tmax, tmin[l] = r.tmin;
-    if (l < n && clip_to_bounds(r, t0s[l], t1s[l])) live |= 1u << l;
+    hit_t[l] = r.tmax, tmin[l] = r.tmin;
+    if (l < n) live |= 1u << l;
   }
   const RayLanes lanes_in{{load(o[0]), load(o[1]), load(o[2])}, {load(d[0]), load(d[1]), load(d[2])}, load(tmin)};
   const rfloat* O = lanes_in.o;
   const rfloat* D = lanes_in.d;
   const rfloat INV[3] = {load(inv[0]), load(inv[1]), load(inv[2])};
   HitLanes hit{load(hit_t), rfloat{}, rfloat{}, (rint){} + static_cast<std::int32_t>(kNoPrim)};
-  rfloat t0 = load(t0s), t1 = load(t1s);
+  // clip_to_bounds for all lanes at once (the same operations lane by lane).
+  rfloat t0 = lanes_in.tmin, t1 = load(hit_t);
+  rint inside = lanes(live);
+  for (int a = 0; a < 3; ++a) {
+    const rfloat tn = (bounds_.lo[a] - O[a]) * INV[a], tf = (bounds_.hi[a] - O[a]) * INV[a];
+    const rint swap = tn > tf;
+    const rfloat near = swap ? tf : tn, far = (swap ? tn : tf) * (1.0f + 4.0f * std::numeric_limits<float>::epsilon());
+    t0 = near > t0 ? near : t0;
+    t1 = far < t1 ? far : t1;
+    inside &= ~(t0 > t1);
+  }
+  live = bits(inside);
   struct Todo {
     rfloat t0, t1;
     std::uint32_t node;
