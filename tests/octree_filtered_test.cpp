@@ -122,13 +122,7 @@ TEST(OctreeFiltered, BatchEqualsSingleAndThreadCountsAgreeBitForBit) {
   const auto points = test::furnace_points(500, 3);
   std::vector<QueryPoint> q;
   for (const auto& pt : points) q.push_back(QueryPoint{pt.position, pt.normal});
-  std::vector<Rgb> batch(q.size());
-  one.irradiance_batch(q.data(), batch.data(), q.size());
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const Rgb a = one.irradiance(q[i].position, q[i].normal), b = two.irradiance(q[i].position, q[i].normal);
-    ASSERT_EQ(a, batch[i]) << i;
-    ASSERT_EQ(a, b) << i;
-  }
+  test::expect_batch_single_and_other_agree(one, two, q);
 }
 
 }  // namespace

@@ -241,8 +241,11 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   pp.progress = false;
   auto photons = trace_photon_list(scene, tracer, pp);
   ASSERT_GT(photons.size(), std::size_t{1} << 18);  // the stream splats in more than one pass
+  for (const char* occlusion : {"off", "planes"}) {
+  SCOPED_TRACE(occlusion);
   OctreeSplatParams p;
   p.depth = 7;
+  p.occlusion = occlusion;
   OctreeSplatStore a, b, streamed;
   a.build(scene, photons, p, BuildContext{1});
   b.build(scene, photons, p, BuildContext{2});
@@ -261,6 +264,7 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   for (std::size_t v = 0; v < a.voxel_count(); ++v) {
     const Rgb x = a.voxel_irradiance(v), y = streamed.voxel_irradiance(v);
     ASSERT_NEAR(x.r, y.r, 1e-6f * std::max(x.r, 1e-6f));  // only the summation order differs
+  }
   }
 }
 

@@ -1,7 +1,10 @@
 // Store-generic analytic checks: build any IrradianceStore from the analytic scenes' photons and
 // compare its irradiance with the exact answer. Used by every store's tests.
 #pragma once
+#include <gtest/gtest.h>
+
 #include <cstdio>
+#include <vector>
 
 #include "stores/irradiance_store.h"
 #include "tests/analytic_scenes.h"
@@ -85,6 +88,19 @@ FurnaceError furnace_error(S& store, const typename S::Params& params) {
   e.interior.finish();
   e.edge.finish();
   return e;
+}
+
+// The batch path of `one` answers each point as its single query does, and `two` (the same store
+// built another way, e.g. with another thread count) gives the same answers bit for bit.
+template <class S>
+void expect_batch_single_and_other_agree(const S& one, const S& two, const std::vector<QueryPoint>& q) {
+  std::vector<Rgb> batch(q.size());
+  one.irradiance_batch(q.data(), batch.data(), q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Rgb a = one.irradiance(q[i].position, q[i].normal), b = two.irradiance(q[i].position, q[i].normal);
+    ASSERT_EQ(a, batch[i]) << i;
+    ASSERT_EQ(a, b) << i;
+  }
 }
 
 inline void report(const char* what, const char* store, const ErrorSummary& e) {

@@ -40,6 +40,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   h_ = 0.5f * (width + octree_.voxel_side());
   query_cos_ = params.query_cos;
   plane_tol2_ = params.crease == "plane" ? 0.25f * octree_.voxel_side() * octree_.voxel_side() : kInf;
+  occlusion_eps_ = params.occlusion == "planes" ? 0.05f * octree_.voxel_side() : 0.0f;
   // Up to 512 regions to share among threads; one thread needs none. Each voxel still receives
   // its photons in photon order, so the sums are bit-identical for any region count.
   region_level_ = threads_ > 1 ? std::min(octree_.depth(), 3) : 0;
@@ -157,7 +158,12 @@ void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<fl
 struct OctreeSplatStore::SplatCandidates {
   std::vector<float> px, py, pz, nx, ny, nz;
   std::vector<std::uint32_t> cx, cy, cz, voxel;
+  // occlusion = planes: candidates outside the region block but are not splatted (owned = 0).
+  std::vector<std::uint32_t> owned;
   std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
+  std::vector<std::uint32_t> blockers;  // scratch: the candidates whose plane the photon lies off
+  std::vector<float> photon_offset;     // scratch: the photon's distance to each candidate's plane
+  std::array<std::vector<float>, 10> block_f;  // scratch: the blockers' points, normals, offsets, cells
   std::vector<float> d2;                // scratch of the per-photon scan
   std::vector<std::array<std::uint32_t, 6>> ranges;  // the group's photons' leaf ranges (lo, hi)
   std::size_t n = 0;
@@ -166,15 +172,17 @@ struct OctreeSplatStore::SplatCandidates {
   void reserve_more(std::size_t extra) {
     if (n + extra <= voxel.size()) return;
     const std::size_t cap = std::max<std::size_t>(2 * voxel.size(), n + extra);
-    for (auto* v : {&px, &py, &pz, &nx, &ny, &nz}) v->resize(cap);
-    for (auto* v : {&cx, &cy, &cz, &voxel}) v->resize(cap);
+    for (auto* v : {&px, &py, &pz, &nx, &ny, &nz, &photon_offset}) v->resize(cap);
+    for (auto* v : {&cx, &cy, &cz, &voxel, &owned}) v->resize(cap);
     accepted.resize(cap + 1);
+    blockers.resize(cap + 1);
+    for (auto& v : block_f) v.resize(cap);
     d2.resize(cap);
   }
-  void push(const vec3& nrm, const vec3& p, std::uint32_t v, const std::uint32_t c[3]) {
+  void push(const vec3& nrm, const vec3& p, std::uint32_t v, const std::uint32_t c[3], bool own) {
     px[n] = p.x, py[n] = p.y, pz[n] = p.z;
     nx[n] = nrm.x, ny[n] = nrm.y, nz[n] = nrm.z;
-    cx[n] = c[0], cy[n] = c[1], cz[n] = c[2], voxel[n] = v;
+    cx[n] = c[0], cy[n] = c[1], cz[n] = c[2], voxel[n] = v, owned[n] = own;
     ++n;
   }
 };
@@ -200,6 +208,84 @@ int OctreeSplatStore::group_shift(std::size_t photons) const {
   return g;
 }
 
+// occlusion = planes: of the k accepted candidates (c.accepted), keeps those whose segment from
+// the photon crosses no blocking plane; returns how many are kept (compacted in place).
+// Blockers are the candidates whose plane the photon lies off by more than the margin: on a
+// flat open surface none, so the test costs one pass over the candidates there.
+std::size_t OctreeSplatStore::drop_occluded(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
+                                           SplatCandidates& c, std::size_t k) const {
+  const float eps = occlusion_eps_;
+  const std::size_t m = c.size();
+  const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
+  const float* __restrict px = c.px.data();
+  const float* __restrict py = c.py.data();
+  const float* __restrict pz = c.pz.data();
+  const float* __restrict nx = c.nx.data();
+  const float* __restrict ny = c.ny.data();
+  const float* __restrict nz = c.nz.data();
+  const std::uint32_t* __restrict cx = c.cx.data();
+  const std::uint32_t* __restrict cy = c.cy.data();
+  const std::uint32_t* __restrict cz = c.cz.data();
+  float* __restrict off = c.photon_offset.data();  // the photon's signed distance to each plane
+  std::uint32_t* __restrict blockers = c.blockers.data();
+  // A segment to a voxel of the photon's filter box stays in the box: only its cells can block.
+  const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
+  for (std::size_t j = 0; j < m; ++j) {
+    const float d = (nx[j] * (ox - px[j]) + ny[j] * (oy - py[j])) + nz[j] * (oz - pz[j]);
+    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
+    off[j] = inside ? d : 0.0f;
+  }
+  std::size_t b = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    blockers[b] = static_cast<std::uint32_t>(j);
+    b += std::abs(off[j]) > eps;
+  }
+  if (b == 0) return k;
+  // The blocking planes gathered into contiguous arrays (cell corners in leaf units as floats),
+  // so the test of one segment against all of them is one branch-free vector loop.
+  float* __restrict bx = c.block_f[0].data();
+  float* __restrict by = c.block_f[1].data();
+  float* __restrict bz = c.block_f[2].data();
+  float* __restrict bnx = c.block_f[3].data();
+  float* __restrict bny = c.block_f[4].data();
+  float* __restrict bnz = c.block_f[5].data();
+  float* __restrict boff = c.block_f[6].data();
+  float* __restrict bcx = c.block_f[7].data();
+  float* __restrict bcy = c.block_f[8].data();
+  float* __restrict bcz = c.block_f[9].data();
+  for (std::size_t t = 0; t < b; ++t) {
+    const std::uint32_t v = blockers[t];
+    bx[t] = px[v], by[t] = py[v], bz[t] = pz[v], bnx[t] = nx[v], bny[t] = ny[v], bnz[t] = nz[v], boff[t] = off[v];
+    bcx[t] = static_cast<float>(cx[v]), bcy[t] = static_cast<float>(cy[v]), bcz[t] = static_cast<float>(cz[v]);
+  }
+  const vec3 origin = octree_.origin();
+  const float inv_side = 1.0f / octree_.voxel_side();
+  // The photon in leaf units: the crossing point is p + s (q - p), compared with the cell.
+  const float lox = (ox - origin.x) * inv_side, loy = (oy - origin.y) * inv_side, loz = (oz - origin.z) * inv_side;
+  std::uint32_t* __restrict hit = c.accepted.data();
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::uint32_t j = hit[i];
+    const float qx = px[j], qy = py[j], qz = pz[j];
+    const float ex = (qx - ox) * inv_side, ey = (qy - oy) * inv_side, ez = (qz - oz) * inv_side;
+    int blocked = 0;
+    for (std::size_t t = 0; t < b; ++t) {
+      const float a0 = boff[t];
+      const float a1 = (bnx[t] * (qx - bx[t]) + bny[t] * (qy - by[t])) + bnz[t] * (qz - bz[t]);
+      // Where the segment meets the plane (meaningful only when the ends are on either side).
+      const float s = a0 / (a0 - a1);
+      const float lx = lox + s * ex, ly = loy + s * ey, lz = loz + s * ez;
+      const bool crosses = ((a0 > 0.0f) != (a1 > 0.0f)) & (std::abs(a1) > eps);
+      const bool in_cell = (lx >= bcx[t]) & (lx <= bcx[t] + 1.0f) & (ly >= bcy[t]) & (ly <= bcy[t] + 1.0f) &
+                           (lz >= bcz[t]) & (lz <= bcz[t] + 1.0f);
+      blocked |= crosses & in_cell;
+    }
+    hit[kept] = j;
+    kept += blocked == 0;
+  }
+  return kept;
+}
+
 // One photon against its group's candidates: the paper's filter volume (the photon's leaf
 // range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
 // voxels reached.
@@ -217,6 +303,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   const std::uint32_t* __restrict cx = c.cx.data();
   const std::uint32_t* __restrict cy = c.cy.data();
   const std::uint32_t* __restrict cz = c.cz.data();
+  const std::uint32_t* __restrict owned = c.owned.data();
   float* __restrict out = c.d2.data();
   const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
   const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
@@ -227,7 +314,8 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
     const float d2 = (dx * dx + dy * dy) + dz * dz;
     const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
     const float plane = (nx[j] * dx + ny[j] * dy) + nz[j] * dz;  // the photon's distance to the voxel's plane
-    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
+    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz) &
+                        (owned[j] != 0);
     out[j] = ((facing > 0.0f) & inside & (d2 < h2_loose) & (plane * plane < tol2)) ? d2 : -1.0f;
   }
   // Compact the accepted candidates without a branch, then splat them: the accept test's
@@ -238,6 +326,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
     hit[k] = static_cast<std::uint32_t>(j);
     k += out[j] >= 0.0f;
   }
+  if (occlusion_eps_ > 0.0f && k > 0) k = drop_occluded(p, lo, hi, c, k);
   const dvec3 power(p.power);
   std::size_t accepted = 0;
   for (std::size_t i = 0; i < k; ++i) {
@@ -281,12 +370,18 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
       octree_.range_of(p.position, p.h, lh.data(), lh.data() + 3);
       for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lh[a]), uhi[a] = std::max(uhi[a], lh[3 + a]);
     }
-    for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
+    // Only the region's voxels are splatted; with occlusion the voxels beyond it are listed too,
+    // as blockers (a wall on the region's border stops light from both sides).
+    const bool blockers_beyond = occlusion_eps_ > 0.0f;
+    if (!blockers_beyond)
+      for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
     cand.clear();
     if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
       octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
         cand.reserve_more(nv);
-        for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
+        const bool own = !blockers_beyond || (c[0] >= rlo[0] && c[0] <= rhi[0] && c[1] >= rlo[1] && c[1] <= rhi[1] &&
+                                              c[2] >= rlo[2] && c[2] <= rhi[2]);
+        for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c, own);
       });
     for (std::size_t i = 0; g < ge; ++g, ++i) {
       const std::uint32_t* lh = cand.ranges[i].data();

@@ -21,6 +21,13 @@
 // voxel side of the voxel's plane, so of the top face's photons only those within half a voxel
 // of the shared edge still light the front face (tests/octree_crease_test.cpp: the leak 1.5
 // voxels below the edge 62% lower, the top face unchanged).
+// occlusion = "planes" (not the paper's): the voxels' planes stand in for the geometry between a
+// photon and a voxel it would reach; if the segment from the photon to the voxel's surface point
+// crosses another voxel's plane inside that voxel's cell (both ends off that plane by more than
+// 5% of a voxel side, so a surface's own curved voxels do not block it), the splat is dropped:
+// light no longer passes walls thinner than the kernel (two_rooms' 2 mm wall against 19.5 mm
+// voxels). Cost: per photon, one pass over its candidates for the planes it lies off, and per
+// splat one test per such plane (none on a flat open surface).
 // lookup = "filtered" (not the paper's): irradiance interpolated trilinearly between the 8 voxel
 // centres around the query, over the voxels of the query's surface only (normal within
 // query_cos, plane within one voxel side), so it is continuous across voxel boundaries; where
@@ -60,6 +67,7 @@ struct OctreeSplatParams {
   std::string crease = "off";
   std::string lookup = "nearest";
   bool crease_coverage = true;
+  std::string occlusion = "off";
 
   template <class V>
   void visit(V& v) {
@@ -82,6 +90,9 @@ struct OctreeSplatParams {
       "the voxel's plane, so one face's photons do not light the other face of a crease", OneOf{{"off", "plane"}});
     v("crease_coverage", crease_coverage, "with crease = plane: divide each voxel by the share of its kernel the plane "
       "test leaves it (the disk cut at an edge), so edges do not read low (crease_coverage.cpp)");
+    v("occlusion", occlusion, "off (the paper's) or planes: a photon does not reach a voxel if the segment between "
+      "them crosses another voxel's plane inside that voxel's cell (no light through walls thinner than the kernel)",
+      OneOf{{"off", "planes"}});
     v("lookup", lookup, "nearest (the paper's: the query's own voxel, else black) or filtered: trilinear over the 8 "
       "nearest voxel centres of the same surface, else the nearest such voxel within reach", OneOf{{"nearest", "filtered"}});
   }
@@ -176,6 +187,8 @@ class OctreeSplatStore {
     return out;
   }
   int group_shift(std::size_t photons) const;
+  std::size_t drop_occluded(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c,
+                            std::size_t k) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
                            int group, SplatCandidates& cand, std::uint8_t* reached);
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
@@ -223,6 +236,7 @@ class OctreeSplatStore {
   int pilot_shift_ = 0;                     // pilot cells are 2^pilot_shift_ leaves wide
   float h_ = 1.0f, query_cos_ = 0.7f;
   float plane_tol2_ = kInf;  // crease = plane: (half a voxel side)^2, else no plane test
+  float occlusion_eps_ = 0;  // occlusion = planes: the 5%-of-a-side margin; 0: no occlusion test
   double splat_s_ = 0, prepare_s_ = 0;
   std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
   int threads_ = 1;
