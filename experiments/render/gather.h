@@ -132,7 +132,10 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
               for (int l = 0; l < lanes; ++l) {
                 float ju, jv;
                 detail::stratified_2d(s, p.spp, rngs[l].uniform(), rngs[l].uniform(), ju, jv);
-                rays[l] = cam.generate(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
+                rays[l].origin = cam.eye;  // generate()'s ray, field by field (Camera::direction)
+                rays[l].dir = cam.direction(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
+                rays[l].tmin = 0.0f;
+                rays[l].tmax = kInf;
               }
               if constexpr (PacketTracer<T>) tracer.intersect_packet(rays, hits, lanes);
               else for (int l = 0; l < lanes; ++l) hits[l] = tracer.intersect(rays[l]);

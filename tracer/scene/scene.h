@@ -29,11 +29,14 @@ struct Camera {
 
   // Ray through image position (px, py) in pixels, y down; direction normalized. Inline: the
   // gatherer makes one per pixel sample, next to a packet trace of 16 (a call was 8% of it).
-  Ray generate(float px, float py) const {
+  Ray generate(float px, float py) const { return Ray{eye, direction(px, py), 0.0f, kInf}; }
+  // generate()'s direction alone: a caller filling an array of rays stores the fields in place
+  // (a whole Ray built on the stack and copied stalled on store forwarding, 13% of a pixel).
+  vec3 direction(float px, float py) const {
     const float aspect = static_cast<float>(width) / static_cast<float>(height);
     const float sx = (2.0f * px / static_cast<float>(width) - 1.0f) * tan_half_ * aspect;
     const float sy = (2.0f * py / static_cast<float>(height) - 1.0f) * tan_half_;
-    return Ray{eye, glm::normalize(forward_ + sx * right_ + sy * down_), 0.0f, kInf};
+    return glm::normalize(forward_ + sx * right_ + sy * down_);
   }
   void prepare();  // derive the basis below from eye, look_at, up, fov
   vec3 forward_{0, 0, 1}, right_{1, 0, 0}, down_{0, -1, 0};
