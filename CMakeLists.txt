@@ -21,6 +21,9 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)  # GCC 12's false positives in std::string inlining
+  # The packet vectors (16 floats) are passed between inline functions of one build; GCC's note
+  # that their ABI differs without AVX-512 concerns calls across builds, which never happen.
+  add_compile_options(-Wno-psabi)
 endif()
 if(OCTGI_NATIVE)
   add_compile_options(-march=native)

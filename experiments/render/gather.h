@@ -155,26 +155,20 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
             for (int l = 0; l < lanes; ++l) img.at(px[l], py[l]) = sum[l] / static_cast<float>(p.spp);
           }
         }
-        total_queries += queries;
-        timed_queries += timed;
-        timed_ns += static_cast<long long>(ns);
-        if (p.progress) progress.add(1);
-        continue;
-      }
-      for (int y = y0; y < std::min(y0 + kTile, cam.height); ++y) {
-        for (int x = x0; x < std::min(x0 + kTile, cam.width); ++x) {
-          Pcg32 rng(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
-          Rgb sum(0.0f);
-          for (int s = 0; s < p.spp; ++s) {
-            float ju, jv;
-            detail::stratified_2d(s, p.spp, rng.uniform(), rng.uniform(), ju, jv);
-            Ray ray = cam.generate(static_cast<float>(x) + ju, static_cast<float>(y) + jv);
-            Hit hit = tracer.intersect(ray);
-            if (!hit.found()) continue;
-            const SurfacePoint sp = surface_at(scene, ray, hit);
-            const Material& m = scene.material(hit.prim);
-            Rgb l = sp.front ? m.emission : Rgb(0.0f);
-            {
+      } else {
+        for (int y = y0; y < std::min(y0 + kTile, cam.height); ++y) {
+          for (int x = x0; x < std::min(x0 + kTile, cam.width); ++x) {
+            Pcg32 rng(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
+            Rgb sum(0.0f);
+            for (int s = 0; s < p.spp; ++s) {
+              float ju, jv;
+              detail::stratified_2d(s, p.spp, rng.uniform(), rng.uniform(), ju, jv);
+              Ray ray = cam.generate(static_cast<float>(x) + ju, static_cast<float>(y) + jv);
+              Hit hit = tracer.intersect(ray);
+              if (!hit.found()) continue;
+              const SurfacePoint sp = surface_at(scene, ray, hit);
+              const Material& m = scene.material(hit.prim);
+              Rgb l = sp.front ? m.emission : Rgb(0.0f);
               Rgb e = direct_irradiance(scene, tracer, sp, rng, p.direct_samples);
               Rgb indirect(0.0f);
               const vec3 origin = offset_origin(sp.position, sp.normal);
@@ -194,10 +188,10 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
               for (std::size_t h = 0; h < hits; ++h) indirect += albedo[h] * answer[h];
               if (p.gather_rays > 0) e += indirect / static_cast<float>(p.gather_rays);
               l += m.albedo / kPi * e;
+              sum += l;
             }
-            sum += l;
+            img.at(x, y) = sum / static_cast<float>(p.spp);
           }
-          img.at(x, y) = sum / static_cast<float>(p.spp);
         }
       }
       total_queries += queries;

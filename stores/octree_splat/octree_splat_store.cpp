@@ -158,8 +158,6 @@ void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<fl
 struct OctreeSplatStore::SplatCandidates {
   std::vector<float> px, py, pz, nx, ny, nz;
   std::vector<std::uint32_t> cx, cy, cz, voxel;
-  // occlusion = planes: candidates outside the region block but are not splatted (owned = 0).
-  std::vector<std::uint32_t> owned;
   std::vector<std::uint32_t> accepted;  // scratch of the per-photon scan
   std::vector<std::uint32_t> blockers;  // scratch: the candidates whose plane the photon lies off
   std::vector<float> photon_offset;     // scratch: the photon's distance to each candidate's plane
@@ -167,22 +165,25 @@ struct OctreeSplatStore::SplatCandidates {
   std::vector<float> d2;                // scratch of the per-photon scan
   std::vector<std::array<std::uint32_t, 6>> ranges;  // the group's photons' leaf ranges (lo, hi)
   std::size_t n = 0;
+  // Candidates [0, targets) are the region's voxels, the splat targets; with occlusion = planes
+  // the rest are the voxels beyond the region, listed only as blockers.
+  std::size_t targets = 0;
   std::size_t size() const { return n; }
-  void clear() { n = 0; }
+  void clear() { n = targets = 0; }
   void reserve_more(std::size_t extra) {
     if (n + extra <= voxel.size()) return;
     const std::size_t cap = std::max<std::size_t>(2 * voxel.size(), n + extra);
     for (auto* v : {&px, &py, &pz, &nx, &ny, &nz, &photon_offset}) v->resize(cap);
-    for (auto* v : {&cx, &cy, &cz, &voxel, &owned}) v->resize(cap);
+    for (auto* v : {&cx, &cy, &cz, &voxel}) v->resize(cap);
     accepted.resize(cap + 1);
     blockers.resize(cap + 1);
     for (auto& v : block_f) v.resize(cap);
     d2.resize(cap);
   }
-  void push(const vec3& nrm, const vec3& p, std::uint32_t v, const std::uint32_t c[3], bool own) {
+  void push(const vec3& nrm, const vec3& p, std::uint32_t v, const std::uint32_t c[3]) {
     px[n] = p.x, py[n] = p.y, pz[n] = p.z;
     nx[n] = nrm.x, ny[n] = nrm.y, nz[n] = nrm.z;
-    cx[n] = c[0], cy[n] = c[1], cz[n] = c[2], voxel[n] = v, owned[n] = own;
+    cx[n] = c[0], cy[n] = c[1], cz[n] = c[2], voxel[n] = v;
     ++n;
   }
 };
@@ -293,7 +294,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
                                         const SplatKernel& kernel, SplatCandidates& c) {
   const double inv_h2 = kernel.inv_h2, norm = kernel.norm;
   const float h2_loose = kernel.h2_loose;
-  const std::size_t m = c.size();
+  const std::size_t m = c.targets;
   const float* __restrict px = c.px.data();
   const float* __restrict py = c.py.data();
   const float* __restrict pz = c.pz.data();
@@ -303,7 +304,6 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   const std::uint32_t* __restrict cx = c.cx.data();
   const std::uint32_t* __restrict cy = c.cy.data();
   const std::uint32_t* __restrict cz = c.cz.data();
-  const std::uint32_t* __restrict owned = c.owned.data();
   float* __restrict out = c.d2.data();
   const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
   const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
@@ -314,8 +314,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
     const float d2 = (dx * dx + dy * dy) + dz * dz;
     const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
     const float plane = (nx[j] * dx + ny[j] * dy) + nz[j] * dz;  // the photon's distance to the voxel's plane
-    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz) &
-                        (owned[j] != 0);
+    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
     out[j] = ((facing > 0.0f) & inside & (d2 < h2_loose) & (plane * plane < tol2)) ? d2 : -1.0f;
   }
   // Compact the accepted candidates without a branch, then splat them: the accept test's
@@ -370,19 +369,24 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
       octree_.range_of(p.position, p.h, lh.data(), lh.data() + 3);
       for (int a = 0; a < 3; ++a) ulo[a] = std::min(ulo[a], lh[a]), uhi[a] = std::max(uhi[a], lh[3 + a]);
     }
-    // Only the region's voxels are splatted; with occlusion the voxels beyond it are listed too,
-    // as blockers (a wall on the region's border stops light from both sides).
-    const bool blockers_beyond = occlusion_eps_ > 0.0f;
-    if (!blockers_beyond)
-      for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
+    // Only the region's voxels are splatted (listed first); with occlusion the voxels beyond it
+    // follow, as blockers only (a wall on the region's border stops light from both sides).
+    const std::uint32_t box_lo[3] = {ulo[0], ulo[1], ulo[2]}, box_hi[3] = {uhi[0], uhi[1], uhi[2]};
+    for (int a = 0; a < 3; ++a) ulo[a] = std::max(ulo[a], rlo[a]), uhi[a] = std::min(uhi[a], rhi[a]);
     cand.clear();
-    if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
-      octree_.for_each_leaf_in_range(ulo, uhi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
+    auto list = [&](const std::uint32_t* lo, const std::uint32_t* hi, bool beyond_only) {
+      if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2]) return;
+      octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t nv, const std::uint32_t* c) {
+        if (beyond_only && c[0] >= rlo[0] && c[0] <= rhi[0] && c[1] >= rlo[1] && c[1] <= rhi[1] && c[2] >= rlo[2] &&
+            c[2] <= rhi[2])
+          return;
         cand.reserve_more(nv);
-        const bool own = !blockers_beyond || (c[0] >= rlo[0] && c[0] <= rhi[0] && c[1] >= rlo[1] && c[1] <= rhi[1] &&
-                                              c[2] >= rlo[2] && c[2] <= rhi[2]);
-        for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c, own);
+        for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
       });
+    };
+    list(ulo, uhi, false);
+    cand.targets = cand.size();
+    if (occlusion_eps_ > 0.0f) list(box_lo, box_hi, true);
     for (std::size_t i = 0; g < ge; ++g, ++i) {
       const std::uint32_t* lh = cand.ranges[i].data();
       const SplatPhoton& p = photons[members[g]];

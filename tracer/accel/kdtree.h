@@ -109,30 +109,22 @@ class KdTree {
     void operator()(const Record&) const {}
   };
 
-  // The ray's segment inside the scene box (slab test; NaN from 0 * inf fails safe via the
-  // min/max order); false if it misses the box.
-  bool clip_to_bounds(const Ray& ray, float& t0, float& t1) const {
-    t0 = ray.tmin, t1 = ray.tmax;
+  template <bool kAnyHit, class F = NoVisitor>
+  bool traverse(const Ray& ray, Hit& hit, F* visit = nullptr) const {
+    const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
+    const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
+    const float inv[3] = {1.0f / d[0], 1.0f / d[1], 1.0f / d[2]};
+    // Clip the ray to the scene box (slab test; NaN from 0 * inf fails safe via min/max order).
+    float t0 = ray.tmin, t1 = ray.tmax;
     for (int a = 0; a < 3; ++a) {
-      const float inv = 1.0f / ray.dir[a];
-      float tn = (bounds_.lo[a] - ray.origin[a]) * inv;
-      float tf = (bounds_.hi[a] - ray.origin[a]) * inv;
+      float tn = (bounds_.lo[a] - o[a]) * inv[a];
+      float tf = (bounds_.hi[a] - o[a]) * inv[a];
       if (tn > tf) std::swap(tn, tf);
       tf *= 1.0f + 4.0f * std::numeric_limits<float>::epsilon();  // pbrt's conservative slab
       t0 = tn > t0 ? tn : t0;
       t1 = tf < t1 ? tf : t1;
       if (t0 > t1) return false;
     }
-    return true;
-  }
-
-  template <bool kAnyHit, class F = NoVisitor>
-  bool traverse(const Ray& ray, Hit& hit, F* visit = nullptr) const {
-    const float o[3] = {ray.origin.x, ray.origin.y, ray.origin.z};
-    const float d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
-    const float inv[3] = {1.0f / d[0], 1.0f / d[1], 1.0f / d[2]};
-    float t0, t1;
-    if (!clip_to_bounds(ray, t0, t1)) return false;
     Todo stack[64];
     int sp = 0;
     std::uint32_t index = 0;

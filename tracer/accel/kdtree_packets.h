@@ -38,8 +38,8 @@ void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
   const rfloat* D = lanes_in.d;
   const rfloat INV[3] = {load(inv[0]), load(inv[1]), load(inv[2])};
   HitLanes hit{load(hit_t), rfloat{}, rfloat{}, (rint){} + static_cast<std::int32_t>(kNoPrim)};
-  // clip_to_bounds for all lanes at once (the same operations lane by lane).
-  rfloat t0 = lanes_in.tmin, t1 = load(hit_t);
+  // traverse's clip to the scene box for all lanes at once (the same operations lane by lane).
+  rfloat t0 = lanes_in.tmin, t1 = hit.t;
   rint inside = lanes(live);
   for (int a = 0; a < 3; ++a) {
     const rfloat tn = (bounds_.lo[a] - O[a]) * INV[a], tf = (bounds_.hi[a] - O[a]) * INV[a];

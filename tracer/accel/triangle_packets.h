@@ -49,9 +49,14 @@ inline vfloat splat(float x) {  // a broadcast of lane 0 (0 + x would cost an ad
   const vfloat v = {x};
   return broadcast_lane0(v, std::make_index_sequence<kPacketLanes>{});
 }
-inline vfloat abs(vfloat x) { return (vfloat)((vint)x & 0x7fffffff); }
-inline vint sign_bits(vfloat x) { return (vint)x & static_cast<std::int32_t>(0x80000000u); }
-inline vfloat flip(vfloat x, vint sign) { return (vfloat)((vint)x ^ sign); }
+// Sign-bit arithmetic for any float vector width (triangle packets and ray packets alike); the
+// int vector of the same width is the type of a comparison, x < x.
+template <class F>
+inline F abs(F x) { return (F)((decltype(x < x))x & 0x7fffffff); }
+template <class F>
+inline auto sign_bits(F x) { return (decltype(x < x))x & static_cast<std::int32_t>(0x80000000u); }
+template <class F, class I>
+inline F flip(F x, I sign) { return (F)((I)x ^ sign); }
 // Horizontal reductions by log2(lanes) butterfly shuffles with compile-time lane indices.
 template <std::size_t... I>
 constexpr vint lane_bits(std::index_sequence<I...>) { return vint{static_cast<std::int32_t>(1u << I)...}; }
@@ -165,6 +170,7 @@ struct WaldPacketTest {
   // accepted against the hit before the record), so a ray's hit is the same bit for bit.
   // About 40 vector operations per triangle for all 16 rays, against 50 per ray and record.
   static void intersect_rays(const Record& r, const RayLanes& ray, raypacket::rint active, HitLanes& hit) {
+    using namespace packet;
     using namespace raypacket;
     const rfloat inf = broadcast(kInf);
     rfloat best = inf, best_t = inf, best_u = inf, best_v = inf, best_inv = inf;
@@ -178,14 +184,14 @@ struct WaldPacketTest {
       const rfloat du = ou - broadcast(r.a_u[j]), dv = ov - broadcast(r.a_v[j]);
       const rfloat denom = dk + n_u * du_ + n_v * dv_;
       const rfloat t_num = (broadcast(r.a_k[j]) - ok) - n_u * du - n_v * dv;
-      const rfloat scale = (rfloat)((rint)denom & 0x7fffffff);
-      const rfloat t_scaled = (rfloat)((rint)t_num ^ ((rint)denom & static_cast<std::int32_t>(0x80000000u)));
+      const rfloat scale = abs(denom);
+      const rfloat t_scaled = flip(t_num, sign_bits(denom));
       const rfloat hu = du * scale + t_scaled * du_;
       const rfloat hv = dv * scale + t_scaled * dv_;
       const rfloat beta = hu * broadcast(r.b_nu[j]) + hv * broadcast(r.b_nv[j]);
       const rfloat gamma = hu * broadcast(r.c_nu[j]) + hv * broadcast(r.c_nv[j]);
-      const rfloat au = du * broadcast(r.slack_u[j]), av = dv * broadcast(r.slack_v[j]);
-      const rfloat slack = scale * (kEdgeSlack + ((rfloat)((rint)au & 0x7fffffff) + (rfloat)((rint)av & 0x7fffffff)));
+      const rfloat slack =
+          scale * (kEdgeSlack + (abs(du * broadcast(r.slack_u[j])) + abs(dv * broadcast(r.slack_v[j]))));
       const rfloat least = beta < gamma ? beta : gamma;
       const rint accept = active & (t_scaled < hit.t * scale) & (t_scaled > ray.tmin * scale) & (least >= -slack) &
                           (beta + gamma <= scale + slack);

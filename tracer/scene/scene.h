@@ -27,8 +27,9 @@ struct Camera {
   float fov_deg = 45.0f;  // vertical
   int width = 512, height = 512;
 
-  // Ray through image position (px, py) in pixels, y down; direction normalized. Inline: the
-  // gatherer makes one per pixel sample, next to a packet trace of 16 (a call was 8% of it).
+  // Ray through image position (px, py) in pixels, y down; direction normalized. Inline, as
+  // direction(): the gatherer computes one per pixel sample, next to a packet trace of 16 (a
+  // call was 8% of it).
   Ray generate(float px, float py) const { return Ray{eye, direction(px, py), 0.0f, kInf}; }
   // generate()'s direction alone: a caller filling an array of rays stores the fields in place
   // (a whole Ray built on the stack and copied stalled on store forwarding, 13% of a pixel).
