@@ -209,34 +209,44 @@ class LeafAnswers {
     }
     return false;
   }
+  // Leaves in leaf order, each cell's voxels along its probe sequence. The homes are random
+  // lines of a table far larger than the caches: the addresses are listed first and each home is
+  // requested kAhead leaves before it is filled (the fill order, and so the table, unchanged).
   template <class Voxel>
   bool fill(const VoxelOctree& octree, Voxel& voxel, bool keep_unlit, std::size_t lines) {
     line_bits_ = std::countr_zero(lines);
     home_shift_ = 64 - line_bits_;
     lines_.assign(lines, Line{});
-    bool ok = true;
+    struct Leaf {
+      Address home;
+      std::uint32_t first, count;
+    };
+    big_vector<Leaf> leaves;
+    leaves.reserve(octree.voxel_count());
     const std::uint32_t top = (1u << depth_) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
     octree.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t count, const std::uint32_t* c) {
-      const Address a = address_of(c);
-      std::size_t line = a.line;
+      leaves.push_back(Leaf{address_of(c), first, count});
+    });
+    constexpr std::size_t kAhead = 16;
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+      if (i + kAhead < leaves.size()) __builtin_prefetch(&lines_[leaves[i + kAhead].home.line], 1);
+      const Leaf& leaf = leaves[i];
+      std::size_t line = leaf.home.line;
       std::uint32_t spill = 0;
-      for (std::uint32_t k = 0; k < count && ok; ++k) {  // in leaf order along the probe sequence
-        const auto [normal, irradiance] = voxel(first + k);
+      for (std::uint32_t k = 0; k < leaf.count; ++k) {  // in leaf order along the probe sequence
+        const auto [normal, irradiance] = voxel(leaf.first + k);
         if (!keep_unlit && !(irradiance.r > 0.0f || irradiance.g > 0.0f || irradiance.b > 0.0f)) continue;
         while (lines_[line].tag[kSlots - 1] != kEmpty && spill < kMaxSpill) {
           line = (line + 1) & (lines - 1);
           ++spill;
         }
         Line& l = lines_[line];
-        if (l.tag[kSlots - 1] != kEmpty) {
-          ok = false;
-          return;
-        }
+        if (l.tag[kSlots - 1] != kEmpty) return false;
         const int j = static_cast<int>(std::find(l.tag, l.tag + kSlots, kEmpty) - l.tag);
-        put(l, j, a.tag | (spill << kTagBits), normal, irradiance);
+        put(l, j, leaf.home.tag | (spill << kTagBits), normal, irradiance);
       }
-    });
-    return ok;
+    }
+    return true;
   }
   void put(Line& l, int j, std::uint32_t tag, const vec3& normal, const Rgb& irradiance) const {
     l.tag[j] = tag;

@@ -13,6 +13,7 @@
 
 #include "tracer/core/huge_pages.h"
 #include "tracer/accel/kdtree_build.h"
+#include "tracer/accel/packet_frustum.h"
 #include "tracer/accel/triangle_packets.h"
 
 namespace octgi {
@@ -30,6 +31,12 @@ class KdTree {
   using Record = typename Test::Record;
   static constexpr std::string_view name = Test::name;
   static constexpr int kLanes = lanes_of<Test>();
+  // Tests of one triangle against a ray packet (WaldPacketTest): packets then cull a leaf's
+  // triangles by their frustum first (packet_frustum.h), with a sphere per triangle.
+  static constexpr bool kTriangleAgainstPacket =
+      requires(const Record& r, const RayLanes& rays, raypacket::rint active, HitLanes& hit) {
+        Test::intersect_rays(r, rays, active, hit, 0u);
+      };
 
   explicit KdTree(const Scene& scene, KdBuildParams params = {}) {
     auto t0 = std::chrono::steady_clock::now();
@@ -52,8 +59,11 @@ class KdTree {
         KdNode& node = nodes_[leaf];
         const std::uint32_t first = node.first_ref, n = node.count();
         node.first_ref = static_cast<std::uint32_t>(records_.size());
-        for (std::uint32_t i = 0; i < n; i += kLanes)
-          records_.push_back(Test::make(scene.triangles, topo.refs.data() + first + i, static_cast<int>(std::min<std::uint32_t>(kLanes, n - i))));
+        for (std::uint32_t i = 0; i < n; i += kLanes) {
+          const int count = static_cast<int>(std::min<std::uint32_t>(kLanes, n - i));
+          records_.push_back(Test::make(scene.triangles, topo.refs.data() + first + i, count));
+          if constexpr (kTriangleAgainstPacket) spheres_.push_back(TriangleSpheres::make(scene.triangles, topo.refs.data() + first + i, count));
+        }
       }
     }
     build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -91,7 +101,7 @@ class KdTree {
 
   double build_seconds() const { return build_seconds_; }
   std::size_t memory_bytes() const {
-    return nodes_.size() * sizeof(KdNode) + records_.size() * sizeof(Record);
+    return nodes_.size() * sizeof(KdNode) + records_.size() * sizeof(Record) + spheres_.size() * sizeof(TriangleSpheres);
   }
   std::size_t node_count() const { return nodes_.size(); }
   std::size_t reference_count() const { return records_.size(); }
@@ -167,6 +177,7 @@ class KdTree {
   // arrays, and in 4 KiB pages nearly every packet would be a TLB miss.
   big_vector<KdNode> nodes_;
   big_vector<Record> records_;
+  big_vector<TriangleSpheres> spheres_;  // record for record, where packets cull (kTriangleAgainstPacket)
   Aabb bounds_;
   int depth_ = 0;
   std::size_t triangle_count_ = 0;

@@ -7,13 +7,16 @@
 // a child if any lane does, the lanes that do not being masked out; a lane stops where its
 // single-ray traversal would (its hit before the node's entry distance). A leaf's triangles
 // are tested one at a time against all lanes where the test has that form
-// (WaldPacketTest::intersect_rays), else lane by lane with traverse's own test; either takes,
-// per ray, the hit traverse takes, so every ray's hit equals intersect()'s bit for bit. The near-far order must be the packet's common one: a
-// lane whose order differs (its origin on the split plane, or rays of different origins) leaves
-// the packet and is traced alone at the end.
+// (WaldPacketTest::intersect_rays), after the packet's frustum has dropped those no lane can
+// hit (packet_frustum.h); else lane by lane with traverse's own test. Either takes, per ray,
+// the hit traverse takes, so every ray's hit equals intersect()'s bit for bit. The near-far
+// order must be the packet's common one: a lane whose order differs (its origin on the split
+// plane, or rays of different origins) leaves the packet and is traced alone at the end.
 // Cost per packet: one node visit per node any lane visits (about 30 vector operations) plus
-// each lane's leaf tests; for coherent rays the node visits are shared by all 16, and a primary
-// ray's cost falls to its leaf tests (bench_tracers' primary_packet row).
+// the leaf tests; for coherent rays the node visits are shared by all 16. A primary ray meets
+// about 100 leaf triangles (the SAH's leaves hold 16-20, priced as one packet test for a single
+// ray), 75% of its time before the frustum cull, which keeps about a fifth of them
+// (bench_tracers' primary_packet row).
 #pragma once
 #include "tracer/accel/kdtree.h"
 #include "tracer/accel/ray_packet.h"
@@ -50,6 +53,8 @@ void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
     inside &= ~(t0 > t1);
   }
   live = bits(inside);
+  PacketFrustum frustum;
+  if constexpr (kTriangleAgainstPacket) frustum.build(lanes_in, live);
   struct Todo {
     rfloat t0, t1;
     std::uint32_t node;
@@ -98,9 +103,13 @@ void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
       }
       const Record* rec = records_.data() + node.first_ref;
       const std::uint32_t count = (node.count() + kLanes - 1) / kLanes;
-      if constexpr (requires { Test::intersect_rays(*rec, lanes_in, hit.prim, hit); }) {
+      if constexpr (kTriangleAgainstPacket) {
         const rint mask = lanes(active);
-        for (std::uint32_t i = 0; i < count; ++i) Test::intersect_rays(rec[i], lanes_in, mask, hit);
+        const TriangleSpheres* spheres = spheres_.data() + node.first_ref;
+        for (std::uint32_t i = 0; i < count; ++i) {
+          const unsigned candidates = frustum.valid() ? frustum.candidates(spheres[i]) : PacketFrustum::present(spheres[i]);
+          if (candidates != 0) Test::intersect_rays(rec[i], lanes_in, mask, hit, candidates);
+        }
       } else {
         for (unsigned m = active; m != 0; m &= m - 1) {
           const int l = __builtin_ctz(m);

@@ -169,13 +169,15 @@ struct WaldPacketTest {
   // intersect() would take from this record (the nearest accepted triangle, the first on ties,
   // accepted against the hit before the record), so a ray's hit is the same bit for bit.
   // About 40 vector operations per triangle for all 16 rays, against 50 per ray and record.
-  static void intersect_rays(const Record& r, const RayLanes& ray, raypacket::rint active, HitLanes& hit) {
+  // Only the triangles in `triangles` (bit j: lane j) are tested, in lane order.
+  static void intersect_rays(const Record& r, const RayLanes& ray, raypacket::rint active, HitLanes& hit, unsigned triangles) {
     using namespace packet;
     using namespace raypacket;
     const rfloat inf = broadcast(kInf);
     rfloat best = inf, best_t = inf, best_u = inf, best_v = inf, best_inv = inf;
     rint best_prim = (rint){} + static_cast<std::int32_t>(kNoPrim), taken = (rint){};
-    for (int j = 0; j < kPacketLanes && r.prim[j] != kNoPrim; ++j) {
+    for (unsigned left = triangles; left != 0; left &= left - 1) {
+      const int j = __builtin_ctz(left);
       const int k = std::signbit(r.slack_u[j]) ? 0 : (std::signbit(r.slack_v[j]) ? 1 : 2);  // as k0, k1 above
       const int ua = k == 2 ? 0 : k + 1, va = k == 0 ? 2 : k - 1;
       const rfloat ok = ray.o[k], ou = ray.o[ua], ov = ray.o[va];
