@@ -133,13 +133,20 @@ class VoxelOctree {
     while (sp > 0) {
       const Todo t = stack[--sp];
       const int shift = depth_ - t.level;
-      for (std::uint32_t octant = 0; octant < 8; ++octant) {
-        const std::uint32_t v = nodes_[t.block + octant];
-        if (v == 0) continue;
+      // The octants to visit as a bit mask (non-empty and inside the range on all three axes),
+      // then visited in octant order: a branch per octant mispredicted about once a block.
+      const std::uint32_t* entries = &nodes_[t.block];
+      unsigned visit = 0;
+      for (unsigned octant = 0; octant < 8; ++octant) visit |= static_cast<unsigned>(entries[octant] != 0) << octant;
+      auto axis_mask = [&](std::uint32_t parent, int a, unsigned low_half, unsigned high_half) {
+        const std::uint32_t first = 2 * parent, l = lo[a] >> shift, h = hi[a] >> shift;
+        return ((first >= l && first <= h) ? low_half : 0u) | ((first + 1 >= l && first + 1 <= h) ? high_half : 0u);
+      };
+      visit &= axis_mask(t.x, 0, 0x55u, 0xAAu) & axis_mask(t.y, 1, 0x33u, 0xCCu) & axis_mask(t.z, 2, 0x0Fu, 0xF0u);
+      for (; visit != 0; visit &= visit - 1) {
+        const unsigned octant = static_cast<unsigned>(__builtin_ctz(visit));
+        const std::uint32_t v = entries[octant];
         const std::uint32_t x = 2 * t.x + (octant & 1u), y = 2 * t.y + ((octant >> 1) & 1u), z = 2 * t.z + (octant >> 2);
-        if (x < (lo[0] >> shift) || x > (hi[0] >> shift) || y < (lo[1] >> shift) || y > (hi[1] >> shift) ||
-            z < (lo[2] >> shift) || z > (hi[2] >> shift))
-          continue;
         if (shift == 0) {
           const std::uint32_t c[3] = {x, y, z};
           f(first_voxel(v), voxel_run(v), c);
