@@ -3,8 +3,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <stdexcept>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "stores/common/radix_sort.h"
 #include "stores/common/region_lists.h"
@@ -175,7 +179,7 @@ struct OctreeSplatStore::SplatCandidates {
     const std::size_t cap = std::max<std::size_t>(2 * voxel.size(), n + extra);
     for (auto* v : {&px, &py, &pz, &nx, &ny, &nz, &photon_offset}) v->resize(cap);
     for (auto* v : {&cx, &cy, &cz, &voxel}) v->resize(cap);
-    accepted.resize(cap + 1);
+    accepted.resize(cap + 16);  // compact_accepted stores whole vectors
     blockers.resize(cap + 1);
     for (auto& v : block_f) v.resize(cap);
     d2.resize(cap);
@@ -287,6 +291,27 @@ std::size_t OctreeSplatStore::drop_occluded(const SplatPhoton& p, const std::uin
   return kept;
 }
 
+// The indices j < m with out[j] >= 0, in order, into hit (room for m + 16). With AVX-512, 16
+// at a time by a register compress (the scalar loop was a fifth of splat_one); the memory form
+// of the compress is microcoded on AMD and not used.
+std::size_t OctreeSplatStore::compact_accepted(const float* out, std::size_t m, std::uint32_t* hit) {
+  std::size_t k = 0, j = 0;
+#if defined(__AVX512F__)
+  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (; j + 16 <= m; j += 16) {
+    const __mmask16 keep = _mm512_cmp_ps_mask(_mm512_loadu_ps(out + j), _mm512_setzero_ps(), _CMP_GE_OQ);
+    _mm512_storeu_si512(hit + k, _mm512_maskz_compress_epi32(keep, index));
+    k += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+    index = _mm512_add_epi32(index, _mm512_set1_epi32(16));
+  }
+#endif
+  for (; j < m; ++j) {
+    hit[k] = static_cast<std::uint32_t>(j);
+    k += out[j] >= 0.0f;
+  }
+  return k;
+}
+
 // One photon against its group's candidates: the paper's filter volume (the photon's leaf
 // range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
 // voxels reached.
@@ -320,11 +345,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   // Compact the accepted candidates without a branch, then splat them: the accept test's
   // outcome is data-dependent and would mispredict about once per candidate.
   std::uint32_t* __restrict hit = c.accepted.data();
-  std::size_t k = 0;
-  for (std::size_t j = 0; j < m; ++j) {
-    hit[k] = static_cast<std::uint32_t>(j);
-    k += out[j] >= 0.0f;
-  }
+  std::size_t k = compact_accepted(out, m, hit);
   if (occlusion_eps_ > 0.0f && k > 0) k = drop_occluded(p, lo, hi, c, k);
   const dvec3 power(p.power);
   std::size_t accepted = 0;

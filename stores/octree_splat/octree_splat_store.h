@@ -191,6 +191,7 @@ class OctreeSplatStore {
                             std::size_t k) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
                            int group, SplatCandidates& cand, std::uint8_t* reached);
+  static std::size_t compact_accepted(const float* out, std::size_t m, std::uint32_t* hit);
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
                         const SplatKernel& kernel, SplatCandidates& c);
   // lookup = filtered (filtered_lookup.cpp): the brick map's trilinear lookup on the surface.
