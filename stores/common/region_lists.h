@@ -5,10 +5,12 @@
 // the result does not depend on the thread count.
 // Cost: two calls of for_each_region per item, O(items x regions touched), 4 bytes per listing.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "tracer/core/huge_pages.h"
+#include "tracer/core/parallel.h"
 
 namespace octgi {
 
@@ -20,15 +22,43 @@ struct RegionLists {
 };
 
 // for_each_region(i, f) calls f(region) for every region item i touches (regions < `regions`).
+// With threads > 1 the items are cut into blocks, each counted and then filled on its own with
+// its offsets from the blocks before it: the same lists as one thread's, item order kept.
 template <class ForEachRegion>
-RegionLists list_by_region(std::size_t items, std::size_t regions, ForEachRegion&& for_each_region) {
+RegionLists list_by_region(std::size_t items, std::size_t regions, ForEachRegion&& for_each_region, int threads = 1) {
   RegionLists l;
   l.start.assign(regions + 1, 0);
-  for (std::uint32_t i = 0; i < items; ++i) for_each_region(i, [&](std::size_t r) { ++l.start[r + 1]; });
-  for (std::size_t r = 0; r < regions; ++r) l.start[r + 1] += l.start[r];
+  const std::size_t blocks = threads > 1 ? std::min<std::size_t>(4 * static_cast<std::size_t>(threads), (items + 4095) / 4096) : 1;
+  if (blocks <= 1) {
+    for (std::uint32_t i = 0; i < items; ++i) for_each_region(i, [&](std::size_t r) { ++l.start[r + 1]; });
+    for (std::size_t r = 0; r < regions; ++r) l.start[r + 1] += l.start[r];
+    l.members.resize(l.start[regions]);
+    std::vector<std::uint32_t> fill(l.start.begin(), l.start.end() - 1);
+    for (std::uint32_t i = 0; i < items; ++i) for_each_region(i, [&](std::size_t r) { l.members[fill[r]++] = i; });
+    return l;
+  }
+  const std::size_t per = (items + blocks - 1) / blocks;
+  std::vector<std::uint32_t> count(blocks * regions, 0);  // block b's items in region r: count[b * regions + r]
+  parallel_for(blocks, threads, 1, [&](std::size_t bb, std::size_t be, int) {
+    for (std::size_t b = bb; b < be; ++b)
+      for (std::size_t i = b * per; i < std::min(items, (b + 1) * per); ++i)
+        for_each_region(static_cast<std::uint32_t>(i), [&](std::size_t r) { ++count[b * regions + r]; });
+  });
+  for (std::size_t r = 0; r < regions; ++r) {
+    std::uint32_t at = l.start[r];
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::uint32_t c = count[b * regions + r];
+      count[b * regions + r] = at;  // now block b's first slot in region r
+      at += c;
+    }
+    l.start[r + 1] = at;
+  }
   l.members.resize(l.start[regions]);
-  std::vector<std::uint32_t> fill(l.start.begin(), l.start.end() - 1);
-  for (std::uint32_t i = 0; i < items; ++i) for_each_region(i, [&](std::size_t r) { l.members[fill[r]++] = i; });
+  parallel_for(blocks, threads, 1, [&](std::size_t bb, std::size_t be, int) {
+    for (std::size_t b = bb; b < be; ++b)
+      for (std::size_t i = b * per; i < std::min(items, (b + 1) * per); ++i)
+        for_each_region(static_cast<std::uint32_t>(i), [&](std::size_t r) { l.members[count[b * regions + r]++] = static_cast<std::uint32_t>(i); });
+  });
   return l;
 }
 

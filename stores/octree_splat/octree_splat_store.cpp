@@ -135,15 +135,22 @@ void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<fl
       return VoxelOctree::morton(c[0], c[1], c[2]);
     };
     if (bits + 32 <= 64) {
+      // The keys and the gather on all threads (each item on its own: the same result for any
+      // thread count); on one thread they were a tenth of a 2-thread splat pass.
+      constexpr std::size_t kChunk = std::size_t{1} << 14;
       big_vector<std::uint64_t> keys(batch.size());
-      for (std::uint32_t i = 0; i < batch.size(); ++i) keys[i] = code_of(batch[i]) << 32 | i;
+      parallel_for(batch.size(), threads_, kChunk, [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t i = b; i < e; ++i) keys[i] = code_of(batch[i]) << 32 | i;
+      });
       radix_sort_bits(keys, 32, 32 + bits);
       // Gather in that order; the order is known ahead, so prefetch hides the random reads.
       constexpr std::size_t kAhead = 16;
-      for (std::size_t i = 0; i < keys.size(); ++i) {
-        if (i + kAhead < keys.size()) __builtin_prefetch(&batch[keys[i + kAhead] & 0xffffffffu]);
-        copy(i, keys[i] & 0xffffffffu);
-      }
+      parallel_for(keys.size(), threads_, kChunk, [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t i = b; i < e; ++i) {
+          if (i + kAhead < e) __builtin_prefetch(&batch[keys[i + kAhead] & 0xffffffffu]);
+          copy(i, keys[i] & 0xffffffffu);
+        }
+      });
     } else {
       std::vector<std::pair<std::uint64_t, std::uint32_t>> wide(batch.size());
       for (std::uint32_t i = 0; i < batch.size(); ++i) wide[i] = {code_of(batch[i]), i};
@@ -432,7 +439,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
     for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
       for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
         for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);
-  });
+  }, threads_);
   const int group = group_shift(n);
   std::vector<std::size_t> splat_count(regions, 0);
   big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
