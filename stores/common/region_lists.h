@@ -22,21 +22,14 @@ struct RegionLists {
 };
 
 // for_each_region(i, f) calls f(region) for every region item i touches (regions < `regions`).
-// With threads > 1 the items are cut into blocks, each counted and then filled on its own with
-// its offsets from the blocks before it: the same lists as one thread's, item order kept.
+// The items are cut into blocks (one for one thread), each counted and then filled on its own
+// with its offsets from the blocks before it: the same lists for any thread count, item order
+// kept.
 template <class ForEachRegion>
 RegionLists list_by_region(std::size_t items, std::size_t regions, ForEachRegion&& for_each_region, int threads = 1) {
   RegionLists l;
   l.start.assign(regions + 1, 0);
-  const std::size_t blocks = threads > 1 ? std::min<std::size_t>(4 * static_cast<std::size_t>(threads), (items + 4095) / 4096) : 1;
-  if (blocks <= 1) {
-    for (std::uint32_t i = 0; i < items; ++i) for_each_region(i, [&](std::size_t r) { ++l.start[r + 1]; });
-    for (std::size_t r = 0; r < regions; ++r) l.start[r + 1] += l.start[r];
-    l.members.resize(l.start[regions]);
-    std::vector<std::uint32_t> fill(l.start.begin(), l.start.end() - 1);
-    for (std::uint32_t i = 0; i < items; ++i) for_each_region(i, [&](std::size_t r) { l.members[fill[r]++] = i; });
-    return l;
-  }
+  const std::size_t blocks = threads > 1 ? std::clamp<std::size_t>((items + 4095) / 4096, 1, 4 * static_cast<std::size_t>(threads)) : 1;
   const std::size_t per = (items + blocks - 1) / blocks;
   std::vector<std::uint32_t> count(blocks * regions, 0);  // block b's items in region r: count[b * regions + r]
   parallel_for(blocks, threads, 1, [&](std::size_t bb, std::size_t be, int) {

@@ -17,8 +17,8 @@
 // to its edge slack outside a triangle (1e-6 of its size plus 4 eps of the ray origin's
 // distance) are both far inside that margin. A packet whose rays do not share an origin, or
 // spread more than 60 degrees from their mean, gets no frustum (every triangle is tested).
-// Cost: the frustum once per packet (a scalar pass over its rays); per triangle packet about 25
-// vector operations; 64 bytes per triangle packet lane group (4 floats per triangle).
+// Cost: the frustum once per packet (vector operations over its rays, a few scalar ones for the
+// planes); per triangle packet about 25 vector operations; 16 bytes per triangle (4 floats).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -41,39 +41,29 @@ struct alignas(64) TriangleSpheres {
       s.r[i] = -kInf;
       if (i >= count) continue;
       const Triangle& t = tris[prims[i]];
-      dvec3 centre;
-      double radius;
-      smallest_sphere(dvec3(t.v0), dvec3(t.v1), dvec3(t.v2), centre, radius);
-      const vec3 c(centre);  // rounded: the radius covers the vertices from the rounded centre
+      // The radius from the rounded centre to the farthest vertex: a sphere holding the three
+      // vertices holds the triangle.
+      const vec3 c(smallest_sphere_centre(dvec3(t.v0), dvec3(t.v1), dvec3(t.v2)));
       const double reach = std::max({glm::length(dvec3(t.v0) - dvec3(c)), glm::length(dvec3(t.v1) - dvec3(c)),
-                                     glm::length(dvec3(t.v2) - dvec3(c)), radius});
+                                     glm::length(dvec3(t.v2) - dvec3(c))});
       s.cx[i] = c.x, s.cy[i] = c.y, s.cz[i] = c.z;
       s.r[i] = static_cast<float>(reach * (1.0 + 1e-4));
     }
     return s;
   }
 
-  // The smallest sphere holding a triangle: on the longest edge's midpoint when the opposite
-  // angle is right or obtuse, else the circumsphere.
-  static void smallest_sphere(const dvec3& a, const dvec3& b, const dvec3& c, dvec3& centre, double& radius) {
-    const dvec3 ab = b - a, ac = c - a, bc = c - b;
-    const double lab = glm::dot(ab, ab), lac = glm::dot(ac, ac), lbc = glm::dot(bc, bc);
-    auto on_edge = [&](const dvec3& p, const dvec3& q, const dvec3& far, double len2) {
-      if (glm::dot(p - far, q - far) > 0.0) return false;  // the angle at `far` is acute
-      centre = 0.5 * (p + q);
-      radius = 0.5 * std::sqrt(len2);
-      return true;
-    };
-    if (on_edge(b, c, a, lbc) || on_edge(a, c, b, lac) || on_edge(a, b, c, lab)) return;
-    const dvec3 n = glm::cross(ab, ac);
+  // The centre of the smallest sphere holding a triangle: the longest edge's midpoint when the
+  // opposite angle is right or obtuse, else the circumcentre (a degenerate triangle, all angles
+  // acute by rounding: its bounding box's centre).
+  static dvec3 smallest_sphere_centre(const dvec3& a, const dvec3& b, const dvec3& c) {
+    auto obtuse_at = [](const dvec3& corner, const dvec3& p, const dvec3& q) { return glm::dot(p - corner, q - corner) <= 0.0; };
+    if (obtuse_at(a, b, c)) return 0.5 * (b + c);
+    if (obtuse_at(b, a, c)) return 0.5 * (a + c);
+    if (obtuse_at(c, a, b)) return 0.5 * (a + b);
+    const dvec3 ab = b - a, ac = c - a, n = glm::cross(ab, ac);
     const double n2 = glm::dot(n, n);
-    if (!(n2 > 0.0)) {  // degenerate (all angles reported acute by rounding): the bounding box
-      centre = 0.5 * (glm::min(a, glm::min(b, c)) + glm::max(a, glm::max(b, c)));
-      radius = std::max({glm::length(a - centre), glm::length(b - centre), glm::length(c - centre)});
-      return;
-    }
-    centre = a + (lab * glm::cross(ac, n) + lac * glm::cross(n, ab)) / (2.0 * n2);
-    radius = glm::length(centre - a);
+    if (!(n2 > 0.0)) return 0.5 * (glm::min(a, glm::min(b, c)) + glm::max(a, glm::max(b, c)));
+    return a + (glm::dot(ab, ab) * glm::cross(ac, n) + glm::dot(ac, ac) * glm::cross(n, ab)) / (2.0 * n2);
   }
 };
 
