@@ -76,14 +76,19 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
   const int tiles_x = (cam.width + kTile - 1) / kTile, tiles_y = (cam.height + kTile - 1) / kTile;
   const std::size_t tiles = static_cast<std::size_t>(tiles_x) * tiles_y;
   std::vector<std::vector<QueryPoint>> tile_records(recorded ? tiles : 0);
-  std::atomic<std::size_t> total_queries{0}, timed_queries{0};
-  std::atomic<long long> timed_ns{0};
+  // Per-thread tallies on their own cache lines: shared atomics bumped at every tile made the
+  // two threads' tiles wait on each other's writes.
+  struct alignas(64) Tally {
+    std::size_t queries = 0, timed = 0;
+    double ns = 0;
+  };
   const double overhead = detail::clock_overhead_ns();
   const int threads = p.threads > 0 ? p.threads : default_threads();
   Progress progress(p.mode == RenderMode::final_gather ? "final gather" : "visualize", tiles, "tiles");
+  std::vector<Tally> tally(static_cast<std::size_t>(threads));
   auto t0 = std::chrono::steady_clock::now();
 
-  parallel_for(tiles, threads, 1, [&](std::size_t tb, std::size_t te, int) {
+  parallel_for(tiles, threads, 1, [&](std::size_t tb, std::size_t te, int thread) {
     for (std::size_t tile = tb; tile < te; ++tile) {
       std::size_t queries = 0, timed = 0, sample_counter = 0;
       double ns = 0;
@@ -113,15 +118,14 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
       if (p.mode == RenderMode::direct_visualization) {
         // 4x4 pixel blocks: their primary rays share the eye, so a packet tracer traces them
         // together, and their hits go to the store as one batch.
-        thread_local std::vector<Pcg32> rngs;
+        Pcg32 rngs[kRayPacket];
         for (int by = y0; by < std::min(y0 + kTile, cam.height); by += 4) {
           for (int bx = x0; bx < std::min(x0 + kTile, cam.width); bx += 4) {
             int px[kRayPacket], py[kRayPacket], lanes = 0;
-            rngs.clear();
             for (int y = by; y < std::min(by + 4, cam.height); ++y)
               for (int x = bx; x < std::min(bx + 4, cam.width); ++x, ++lanes) {
                 px[lanes] = x, py[lanes] = y;
-                rngs.emplace_back(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
+                rngs[lanes] = Pcg32(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
               }
             Rgb sum[kRayPacket], emitted[kRayPacket];
             for (Rgb& v : sum) v = Rgb(0.0f);
@@ -194,17 +198,21 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
           }
         }
       }
-      total_queries += queries;
-      timed_queries += timed;
-      timed_ns += static_cast<long long>(ns);
+      Tally& t = tally[static_cast<std::size_t>(thread)];
+      t.queries += queries;
+      t.timed += timed;
+      t.ns += ns;
       if (p.progress) progress.add(1);
     }
   });
   if (p.progress) progress.finish();
   if (stats) {
     stats->render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::size_t total_queries = 0, timed_queries = 0;
+    double timed_ns = 0;
+    for (const Tally& t : tally) total_queries += t.queries, timed_queries += t.timed, timed_ns += t.ns;
     stats->queries = total_queries;
-    stats->query_s = timed_queries ? 1e-9 * static_cast<double>(timed_ns) * static_cast<double>(total_queries) /
+    stats->query_s = timed_queries ? 1e-9 * timed_ns * static_cast<double>(total_queries) /
                                          static_cast<double>(timed_queries)
                                    : 0.0;
   }

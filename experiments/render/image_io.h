@@ -6,13 +6,16 @@
 #include <utility>
 #include <vector>
 
+#include "tracer/core/huge_pages.h"
 #include "tracer/core/math.h"
 
 namespace octgi {
 
 struct Image {
   int width = 0, height = 0;
-  std::vector<Rgb> pixels;  // row-major, y down
+  // Row-major, y down. A huge-page buffer: 2 MiB aligned, so a 16-pixel tile row (192 bytes,
+  // three cache lines) shares no line with the neighbouring tile another thread renders.
+  big_vector<Rgb> pixels;
   Image() = default;
   Image(int w, int h) : width(w), height(h), pixels(static_cast<std::size_t>(w) * h, Rgb(0.0f)) {}
   Rgb& at(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }

@@ -19,8 +19,8 @@ class Progress {
   ~Progress() { finish(); }
 
   void add(std::size_t n) {
+    if (!enabled_) return;  // quiet: not even the shared counter, which threads would contend for
     std::size_t done = done_.fetch_add(n) + n;
-    if (!enabled_) return;
     auto now = clock::now();
     if (now - last_.load() < std::chrono::milliseconds(250)) return;
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);

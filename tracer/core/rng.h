@@ -15,6 +15,7 @@ inline std::uint64_t mix64(std::uint64_t x) {  // splitmix64 finalizer
 
 class Pcg32 {
  public:
+  Pcg32() = default;  // unseeded, a placeholder in arrays: assign a seeded generator before drawing
   Pcg32(std::uint64_t seed, std::uint64_t stream) : inc_((mix64(stream) << 1u) | 1u) {
     next_u32();
     state_ += mix64(seed);
@@ -32,7 +33,7 @@ class Pcg32 {
 
  private:
   std::uint64_t state_ = 0;
-  std::uint64_t inc_;
+  std::uint64_t inc_ = 1;
 };
 
 }  // namespace octgi
