@@ -53,17 +53,27 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
 
 // The tracer delivers chunks of about 50k photons; each is gathered into a bounded buffer and
 // splatted once kStreamBatch photons are in it, because a splat pass has per-pass costs (region
-// lists, one candidate list per photon group per pass, thread start) that small passes repeat:
-// Figure 1's stream pipeline (2 threads, 1.5M photons) splatted in 0.835 s chunk by chunk, in
-// 0.562 s in passes of 2^18 (2^19: 0.555, all at once: 0.594).
-// Memory stays bounded (kStreamBatch photons), as the paper's pipeline wants.
+// lists, one candidate list per photon group per pass, thread start) that small passes repeat,
+// and a larger pass has more photons per group to share each candidate list. Figure 1's stream
+// pipeline (2 threads, 1.5M photons, 4 alternating runs each) took 0.815 s for its photon phase
+// (median) in passes of 2^18, 0.737 s in passes of 2^19, 0.709 s in passes of 2^20 (at 35 bytes
+// more a photon's 40 held than the tracer's chunks).
+// Memory stays bounded (kStreamBatch photons and its sorted copy), as the paper's pipeline
+// wants; the buffer is reserved once, so it grows no copies and its pages are touched once.
 void OctreeSplatStore::add_photons(const PhotonList& batch) {
   const auto t0 = std::chrono::steady_clock::now();
-  pending_.insert(pending_.end(), batch.begin(), batch.end());
+  const bool adaptive = params_.filter == "adaptive";
+  if (!adaptive && pending_.capacity() < kStreamBatch) pending_.reserve(kStreamBatch + kStreamBatch / 4);
+  const std::size_t at = pending_.size();
+  pending_.resize(at + batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    const Photon& p = batch[i];
+    pending_[at + i] = SplatPhoton{p.position, p.incident, p.power, h_};
+  }
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // filter = adaptive: the widths need the whole map's density, so it splats at finish.
-  if (params_.filter != "adaptive" && pending_.size() >= kStreamBatch) {
-    splat_batch(pending_, nullptr);
+  if (!adaptive && pending_.size() >= kStreamBatch) {
+    splat_batch(pending_);
     pending_.clear();
   }
 }
@@ -84,26 +94,25 @@ std::size_t OctreeSplatStore::pilot_cell(const vec3& p) const {
   return pilot_cell(c);
 }
 
-std::vector<float> OctreeSplatStore::adaptive_widths(const PhotonList& photons) {
+void OctreeSplatStore::adaptive_widths(big_vector<SplatPhoton>& photons) {
   pilot_shift_ = std::min(4, octree_.depth());
   const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_), cells = side * side * side;
   std::vector<double> voxels(cells, 0.0), count(cells, 0.0);
   const std::uint32_t top = (1u << octree_.depth()) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
   octree_.for_each_leaf_in_range(lo, hi, [&](std::uint32_t, std::uint32_t n, const std::uint32_t* c) { voxels[pilot_cell(c)] += n; });
-  for (const Photon& p : photons) count[pilot_cell(p.position)] += 1.0;
+  for (const SplatPhoton& p : photons) count[pilot_cell(p.position)] += 1.0;
   const double s = octree_.voxel_side(), h_min = s, h_max = 2.0 * s * std::ldexp(1.0, pilot_shift_);
   pilot_h_.assign(cells, static_cast<float>(h_max));
   for (std::size_t i = 0; i < cells; ++i)
     if (count[i] > 0 && voxels[i] > 0)
       pilot_h_[i] = static_cast<float>(std::clamp(std::sqrt(params_.adaptive_k * voxels[i] * s * s / (kPi * count[i])), h_min, h_max));
-  std::vector<float> widths(photons.size());
-  for (std::size_t i = 0; i < photons.size(); ++i) widths[i] = pilot_h_[pilot_cell(photons[i].position)];
-  if (!widths.empty()) {  // the median width drives the grouping cost model
-    std::vector<float> sorted = widths;
+  for (SplatPhoton& p : photons) p.h = pilot_h_[pilot_cell(p.position)];
+  if (!photons.empty()) {  // the median width drives the grouping cost model
+    std::vector<float> sorted(photons.size());
+    for (std::size_t i = 0; i < photons.size(); ++i) sorted[i] = photons[i].h;
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
     h_ = sorted[sorted.size() / 2];
   }
-  return widths;
 }
 
 float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
@@ -112,19 +121,15 @@ float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
   return octree_.cell_of(x, c) ? pilot_h_[pilot_cell(c)] : h_;
 }
 
-void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<float>* widths) {
+void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
   auto t0 = std::chrono::steady_clock::now();
-  // The splat reads only position, incident direction, power and kernel radius: 40 bytes a photon.
   big_vector<SplatPhoton>& sorted = splat_scratch_;
   sorted.resize(batch.size());
-  auto copy = [&](std::size_t to, std::size_t from) {
-    const Photon& p = batch[from];
-    sorted[to] = SplatPhoton{p.position, p.incident, p.power, widths ? (*widths)[from] : h_};
-  };
+  auto copy = [&](std::size_t to, std::size_t from) { sorted[to] = batch[from]; };
   if (params_.sort_photons) {
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
     const int bits = 3 * octree_.depth();
-    auto code_of = [&](const Photon& p) {
+    auto code_of = [&](const SplatPhoton& p) {
       std::uint32_t c[3] = {0, 0, 0};
       octree_.cell_of(p.position, c);
       return VoxelOctree::morton(c[0], c[1], c[2]);
@@ -153,7 +158,7 @@ void OctreeSplatStore::splat_batch(const PhotonList& batch, const std::vector<fl
       for (std::size_t i = 0; i < wide.size(); ++i) copy(i, wide[i].second);
     }
   } else {
-    for (std::size_t i = 0; i < batch.size(); ++i) copy(i, i);
+    sorted.assign(batch.begin(), batch.end());
   }
   splat_photons(sorted.data(), sorted.size());
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -163,14 +168,12 @@ BuildStats OctreeSplatStore::finish() {
   if (!pending_.empty()) {
     if (params_.filter == "adaptive") {
       const auto tp = std::chrono::steady_clock::now();
-      const std::vector<float> widths = adaptive_widths(pending_);
+      adaptive_widths(pending_);
       splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
-      splat_batch(pending_, &widths);
-    } else {
-      splat_batch(pending_, nullptr);
     }
+    splat_batch(pending_);
   }
-  PhotonList().swap(pending_);
+  big_vector<SplatPhoton>().swap(pending_);
   auto t0 = std::chrono::steady_clock::now();
   if (params_.crease == "plane" && params_.crease_coverage) renormalize_crease_coverage();
   const vec3* normals = octree_.normals().data();

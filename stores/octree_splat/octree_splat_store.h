@@ -176,8 +176,8 @@ class OctreeSplatStore {
     float h2_loose;
   };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
-  void splat_batch(const PhotonList& batch, const std::vector<float>* widths);
-  std::vector<float> adaptive_widths(const PhotonList& photons);
+  void splat_batch(const big_vector<SplatPhoton>& batch);
+  void adaptive_widths(big_vector<SplatPhoton>& photons);
   std::size_t pilot_cell(const vec3& p) const;
   std::size_t pilot_cell(const std::uint32_t c[3]) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
@@ -231,8 +231,10 @@ class OctreeSplatStore {
   // Kernel distance targets when they are the cell centres (else the octree's surface points).
   big_vector<vec3> center_points_;
   big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
-  static constexpr std::size_t kStreamBatch = std::size_t{1} << 18;  // photons per splat pass when streaming
-  PhotonList pending_;  // photons not yet splatted (filter = adaptive: all, until the pilot count)
+  static constexpr std::size_t kStreamBatch = std::size_t{1} << 19;  // photons per splat pass when streaming
+  // Photons not yet splatted, already in the splat's 40 bytes (filter = adaptive: all of them,
+  // until the pilot count sets their h).
+  big_vector<SplatPhoton> pending_;
   std::vector<float> pilot_h_;              // filter = adaptive: kernel radius per pilot cell
   int pilot_shift_ = 0;                     // pilot cells are 2^pilot_shift_ leaves wide
   float h_ = 1.0f, query_cos_ = 0.7f;
