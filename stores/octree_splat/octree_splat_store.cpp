@@ -55,11 +55,12 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
 // splatted once kStreamBatch photons are in it, because a splat pass has per-pass costs (region
 // lists, one candidate list per photon group per pass, thread start) that small passes repeat,
 // and a larger pass has more photons per group to share each candidate list. Figure 1's stream
-// pipeline (2 threads, 1.5M photons, 4 alternating runs each) took 0.815 s for its photon phase
-// (median) in passes of 2^18, 0.737 s in passes of 2^19, 0.709 s in passes of 2^20 (at 35 bytes
-// more a photon's 40 held than the tracer's chunks).
-// Memory stays bounded (kStreamBatch photons and its sorted copy), as the paper's pipeline
-// wants; the buffer is reserved once, so it grows no copies and its pages are touched once.
+// pipeline (2 threads, 1.5M photons, packed index, 4 alternating runs each, at 586aa4b) took
+// 0.815 s for its photon phase (median) in passes of 2^18, 0.737 s in passes of 2^19, 0.709 s in
+// passes of 2^20; 2^19 is kept, as the octree index's run, which pays the buffers' first page
+// touches, gained less from 2^20 (0.773 s at 2^19, 0.801 s at 2^20).
+// Memory stays bounded (kStreamBatch photons of 40 bytes and their sorted copy), as the paper's
+// pipeline wants; the buffer is reserved once, so it grows no copies.
 void OctreeSplatStore::add_photons(const PhotonList& batch) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool adaptive = params_.filter == "adaptive";
