@@ -19,6 +19,9 @@ option(OCTGI_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# sqrt as one instruction, with no errno branch beside it, so loops holding one vectorize (the
+# gatherer's block of primary-ray directions). No value changes: sqrt is IEEE either way.
+add_compile_options(-fno-math-errno)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)  # GCC 12's false positives in std::string inlining
   # The packet vectors (16 floats) are passed between inline functions of one build; GCC's note

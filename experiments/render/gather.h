@@ -118,26 +118,35 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
       if (p.mode == RenderMode::direct_visualization) {
         // 4x4 pixel blocks: their primary rays share the eye, so a packet tracer traces them
         // together, and their hits go to the store as one batch.
-        Pcg32 rngs[kRayPacket];
+        // The block's generators, jitters and directions lane by lane in arrays, so each step is
+        // one vector loop (the same operations as Pcg32, stratified_2d and Camera::direction per
+        // pixel: a scalar pass over the 16 pixels was a tenth of a visualized pixel).
+        Pcg32Lanes<kRayPacket> rngs;
         for (int by = y0; by < std::min(y0 + kTile, cam.height); by += 4) {
           for (int bx = x0; bx < std::min(x0 + kTile, cam.width); bx += 4) {
             int px[kRayPacket], py[kRayPacket], lanes = 0;
             for (int y = by; y < std::min(by + 4, cam.height); ++y)
-              for (int x = bx; x < std::min(bx + 4, cam.width); ++x, ++lanes) {
-                px[lanes] = x, py[lanes] = y;
-                rngs[lanes] = Pcg32(p.seed, static_cast<std::uint64_t>(y) * cam.width + x);
-              }
+              for (int x = bx; x < std::min(bx + 4, cam.width); ++x, ++lanes) px[lanes] = x, py[lanes] = y;
+            for (int l = 0; l < lanes; ++l)
+              rngs.seed(l, p.seed, static_cast<std::uint64_t>(py[l]) * cam.width + px[l]);
             Rgb sum[kRayPacket], emitted[kRayPacket];
             for (Rgb& v : sum) v = Rgb(0.0f);
             Ray rays[kRayPacket];
             Hit hits[kRayPacket];
             int lane_of[kRayPacket];
             for (int s = 0; s < p.spp; ++s) {
+              alignas(64) float shift_u[kRayPacket], shift_v[kRayPacket], dx[kRayPacket], dy[kRayPacket], dz[kRayPacket];
+              rngs.uniform(shift_v, lanes);  // the order the per-pixel code drew them in
+              rngs.uniform(shift_u, lanes);
               for (int l = 0; l < lanes; ++l) {
                 float ju, jv;
-                detail::stratified_2d(s, p.spp, rngs[l].uniform(), rngs[l].uniform(), ju, jv);
-                rays[l].origin = cam.eye;  // generate()'s ray, field by field (Camera::direction)
-                rays[l].dir = cam.direction(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
+                detail::stratified_2d(s, p.spp, shift_u[l], shift_v[l], ju, jv);
+                const vec3 d = cam.direction(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
+                dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
+              }
+              for (int l = 0; l < lanes; ++l) {
+                rays[l].origin = cam.eye;  // generate()'s ray, field by field
+                rays[l].dir = vec3(dx[l], dy[l], dz[l]);
                 rays[l].tmin = 0.0f;
                 rays[l].tmax = kInf;
               }

@@ -12,8 +12,10 @@ namespace octgi::detail {
 // the counts beside them (issue 11).
 inline void stratified_2d(int k, int n, float shift_u, float shift_v, float& u, float& v) {
   u = (static_cast<float>(k) + shift_u) / static_cast<float>(n);
-  float f = static_cast<float>(k) * 0.61803398875f + shift_v;
-  v = f - std::floor(f);
+  // f >= 0 (k >= 0, shifts in [0, 1)) and below 2^31, so truncation is floor; unlike floor it
+  // vectorizes without -fno-trapping-math (the gatherer's per-block loop).
+  const float f = static_cast<float>(k) * 0.61803398875f + shift_v;
+  v = f - static_cast<float>(static_cast<int>(f));
 }
 
 }  // namespace octgi::detail

@@ -16,24 +16,44 @@ inline std::uint64_t mix64(std::uint64_t x) {  // splitmix64 finalizer
 class Pcg32 {
  public:
   Pcg32() = default;  // unseeded, a placeholder in arrays: assign a seeded generator before drawing
-  Pcg32(std::uint64_t seed, std::uint64_t stream) : inc_((mix64(stream) << 1u) | 1u) {
-    next_u32();
-    state_ += mix64(seed);
-    next_u32();
+  Pcg32(std::uint64_t seed, std::uint64_t stream) { seed_state(seed, stream, state_, inc_); }
+  std::uint32_t next_u32() { return step(state_, inc_); }
+  // Uniform in [0, 1): 24 random mantissa bits, never rounds up to 1.
+  float uniform() { return to_uniform(next_u32()); }
+
+  // The generator's parts, shared with Pcg32Lanes so both draw the same numbers.
+  static void seed_state(std::uint64_t seed, std::uint64_t stream, std::uint64_t& state, std::uint64_t& inc) {
+    inc = (mix64(stream) << 1u) | 1u;
+    state = 0;
+    step(state, inc);
+    state += mix64(seed);
+    step(state, inc);
   }
-  std::uint32_t next_u32() {
-    std::uint64_t old = state_;
-    state_ = old * 6364136223846793005ull + inc_;
+  static std::uint32_t step(std::uint64_t& state, std::uint64_t inc) {
+    const std::uint64_t old = state;
+    state = old * 6364136223846793005ull + inc;
     auto xorshifted = static_cast<std::uint32_t>(((old >> 18u) ^ old) >> 27u);
     auto rot = static_cast<std::uint32_t>(old >> 59u);
     return (xorshifted >> rot) | (xorshifted << ((-rot) & 31));
   }
-  // Uniform in [0, 1): 24 random mantissa bits, never rounds up to 1.
-  float uniform() { return static_cast<float>(next_u32() >> 8) * 0x1.0p-24f; }
+  static float to_uniform(std::uint32_t u) { return static_cast<float>(u >> 8) * 0x1.0p-24f; }
 
  private:
   std::uint64_t state_ = 0;
   std::uint64_t inc_ = 1;
+};
+
+// N Pcg32 streams side by side, as arrays, so that a loop drawing one number from each
+// vectorizes (the gatherer's 4x4 pixel blocks). Lane l draws exactly what Pcg32(seed, stream l)
+// would.
+template <int N>
+struct Pcg32Lanes {
+  alignas(64) std::uint64_t state[N], inc[N];
+  void seed(int lane, std::uint64_t seed, std::uint64_t stream) { Pcg32::seed_state(seed, stream, state[lane], inc[lane]); }
+  // One uniform from each of lanes [0, n) into out.
+  void uniform(float* out, int n) {
+    for (int l = 0; l < n; ++l) out[l] = Pcg32::to_uniform(Pcg32::step(state[l], inc[l]));
+  }
 };
 
 }  // namespace octgi

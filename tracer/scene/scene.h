@@ -37,7 +37,10 @@ struct Camera {
     const float aspect = static_cast<float>(width) / static_cast<float>(height);
     const float sx = (2.0f * px / static_cast<float>(width) - 1.0f) * tan_half_ * aspect;
     const float sy = (2.0f * py / static_cast<float>(height) - 1.0f) * tan_half_;
-    return glm::normalize(forward_ + sx * right_ + sy * down_);
+    // glm::normalize's own operations (v times 1 / sqrt(v . v)), written out so that a loop over
+    // a block's pixels vectorizes (glm's is an out-of-line call).
+    const vec3 v = forward_ + sx * right_ + sy * down_;
+    return v * (1.0f / std::sqrt(glm::dot(v, v)));
   }
   void prepare();  // derive the basis below from eye, look_at, up, fov
   vec3 forward_{0, 0, 1}, right_{1, 0, 0}, down_{0, -1, 0};
