@@ -32,14 +32,19 @@ struct PhotonStats {
   double seconds = 0;
 };
 
-// Traces one photon path, appending each diffuse-hit record to out.
+// The probability of emitting from the area lights (against the point lights), by power: a sum
+// over every emitting triangle, so computed once per chunk, not once per photon (an emissive
+// mesh of 10^5 triangles would otherwise cost 10^5 steps a photon).
+inline float area_light_share(const Scene& scene) {
+  const float lum_area = luminance(scene.area_light_power()), lum_point = luminance(scene.point_light_power());
+  return lum_area / (lum_area + lum_point);
+}
+
+// Traces one photon path, appending each diffuse-hit record to out. p_area: area_light_share.
 template <Tracer T>
-std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t index,
-                              const PhotonParams& p, double n_emitted, PhotonList& out, bool& capped) {
+std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t index, const PhotonParams& p,
+                              double n_emitted, float p_area, PhotonList& out, bool& capped) {
   Pcg32 rng(p.seed, index);
-  const Rgb area_power = scene.area_light_power(), point_power = scene.point_light_power();
-  const float lum_area = luminance(area_power), lum_point = luminance(point_power);
-  const float p_area = lum_area / (lum_area + lum_point);
   Ray ray;
   Rgb power;
   if (rng.uniform() < p_area) {
@@ -88,9 +93,10 @@ template <Tracer T>
 [[gnu::noinline]] std::size_t trace_photon_chunk(const Scene& scene, const T& tracer, std::size_t lo, std::size_t hi,
                                                  const PhotonParams& p, PhotonList& out) {
   std::size_t capped = 0;
+  const float p_area = area_light_share(scene);
   for (std::size_t i = lo; i < hi; ++i) {
     bool cap = false;
-    trace_photon_path(scene, tracer, i, p, static_cast<double>(p.emitted), out, cap);
+    trace_photon_path(scene, tracer, i, p, static_cast<double>(p.emitted), p_area, out, cap);
     capped += cap;
   }
   return capped;
