@@ -175,7 +175,8 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
             Rgb sum(0.0f);
             for (int s = 0; s < p.spp; ++s) {
               float ju, jv;
-              detail::stratified_2d(s, p.spp, rng.uniform(), rng.uniform(), ju, jv);
+              const float jitter_v = rng.uniform(), jitter_u = rng.uniform();  // the order g++ drew them in
+              detail::stratified_2d(s, p.spp, jitter_u, jitter_v, ju, jv);
               Ray ray = cam.generate(static_cast<float>(x) + ju, static_cast<float>(y) + jv);
               Hit hit = tracer.intersect(ray);
               if (!hit.found()) continue;

@@ -48,8 +48,12 @@ std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t i
   Ray ray;
   Rgb power;
   if (rng.uniform() < p_area) {
-    AreaLightSample ls = scene.sample_area_light(rng.uniform(), rng.uniform(), rng.uniform());
-    vec3 d = cosine_direction(ls.normal, rng.uniform(), rng.uniform());
+    // Draws in a stated order (a call's arguments are evaluated in an unspecified one): the order
+    // g++ used, so the photons are unchanged, and the same under clang.
+    const float u2 = rng.uniform(), u1 = rng.uniform(), u_pick = rng.uniform();
+    AreaLightSample ls = scene.sample_area_light(u_pick, u1, u2);
+    const float d2 = rng.uniform(), d1 = rng.uniform();
+    vec3 d = cosine_direction(ls.normal, d1, d2);
     ray = Ray{offset_origin(ls.position, ls.normal), d, 0.0f, kInf};
     power = ls.emission * (kPi / (ls.pdf_area * p_area * static_cast<float>(n_emitted)));
   } else {
@@ -81,7 +85,8 @@ std::size_t trace_photon_path(const Scene& scene, const T& tracer, std::size_t i
     const float survive = max_component(albedo);
     if (!(rng.uniform() < survive)) break;
     power *= albedo / survive;
-    ray = Ray{offset_origin(pos, n), cosine_direction(n, rng.uniform(), rng.uniform()), 0.0f, kInf};
+    const float d2 = rng.uniform(), d1 = rng.uniform();
+    ray = Ray{offset_origin(pos, n), cosine_direction(n, d1, d2), 0.0f, kInf};
   }
   return stored;
 }
