@@ -125,9 +125,9 @@ float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
 void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
   auto t0 = std::chrono::steady_clock::now();
   big_vector<SplatPhoton>& sorted = splat_scratch_;
-  sorted.resize(batch.size());
   auto copy = [&](std::size_t to, std::size_t from) { sorted[to] = batch[from]; };
   if (params_.sort_photons) {
+    sorted.resize(batch.size());
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
     const int bits = 3 * octree_.depth();
     auto code_of = [&](const SplatPhoton& p) {
