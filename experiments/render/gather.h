@@ -144,6 +144,7 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
                 const vec3 d = cam.direction(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
                 dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
               }
+              // A loop of its own: stores into the Ray array would keep the one above from vectorizing.
               for (int l = 0; l < lanes; ++l) {
                 rays[l].origin = cam.eye;  // generate()'s ray, field by field
                 rays[l].dir = vec3(dx[l], dy[l], dz[l]);

@@ -158,10 +158,10 @@ void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
       std::sort(wide.begin(), wide.end());
       for (std::size_t i = 0; i < wide.size(); ++i) copy(i, wide[i].second);
     }
+    splat_photons(sorted.data(), sorted.size());
   } else {
-    sorted.assign(batch.begin(), batch.end());
+    splat_photons(batch.data(), batch.size());  // batch order: no copy needed
   }
-  splat_photons(sorted.data(), sorted.size());
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -15,7 +15,6 @@ inline std::uint64_t mix64(std::uint64_t x) {  // splitmix64 finalizer
 
 class Pcg32 {
  public:
-  Pcg32() = default;  // unseeded, a placeholder in arrays: assign a seeded generator before drawing
   Pcg32(std::uint64_t seed, std::uint64_t stream) { seed_state(seed, stream, state_, inc_); }
   std::uint32_t next_u32() { return step(state_, inc_); }
   // Uniform in [0, 1): 24 random mantissa bits, never rounds up to 1.
@@ -40,7 +39,7 @@ class Pcg32 {
 
  private:
   std::uint64_t state_ = 0;
-  std::uint64_t inc_ = 1;
+  std::uint64_t inc_;
 };
 
 // N Pcg32 streams side by side, as arrays, so that a loop drawing one number from each
