@@ -40,9 +40,6 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   query_cos_ = params.query_cos;
   plane_tol2_ = params.crease == "plane" ? 0.25f * octree_.voxel_side() * octree_.voxel_side() : kInf;
   occlusion_eps_ = params.occlusion == "planes" ? 0.05f * octree_.voxel_side() : 0.0f;
-  // Up to 512 regions to share among threads; one thread needs none. Each voxel still receives
-  // its photons in photon order, so the sums are bit-identical for any region count.
-  region_level_ = threads_ > 1 ? std::min(octree_.depth(), 3) : 0;
   splat_s_ = 0;
   photons_ = splats_ = lost_ = 0;
   pending_.clear();

@@ -187,10 +187,11 @@ class OctreeSplatStore {
     return out;
   }
   int group_shift(std::size_t photons) const;
+  int region_level(const SplatPhoton* photons, std::size_t n) const;
   std::size_t drop_occluded(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], SplatCandidates& c,
                             std::size_t k) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
-                           int group, SplatCandidates& cand, std::uint8_t* reached);
+                           int level, int group, SplatCandidates& cand, std::uint8_t* reached);
   static std::size_t compact_accepted(const float* out, std::size_t m, std::uint32_t* hit);
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
                         const SplatKernel& kernel, SplatCandidates& c);
@@ -243,7 +244,6 @@ class OctreeSplatStore {
   double splat_s_ = 0, prepare_s_ = 0;
   std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
   int threads_ = 1;
-  int region_level_ = 1;
 };
 
 static_assert(IrradianceStore<OctreeSplatStore>);

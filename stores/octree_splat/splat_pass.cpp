@@ -219,12 +219,13 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   return accepted;
 }
 
-// The photons listed under region r (cells at region_level_, index (z * side + y) * side + x),
+// The photons listed under region r (cells at `level`, index (z * side + y) * side + x),
 // group by group; only voxels inside the region are written. Returns the splats made.
 std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count,
-                                           std::size_t r, int group, SplatCandidates& cand, std::uint8_t* reached) {
-  const int rshift = octree_.depth() - region_level_;
-  const std::uint32_t rside = 1u << region_level_;
+                                           std::size_t r, int level, int group, SplatCandidates& cand,
+                                           std::uint8_t* reached) {
+  const int rshift = octree_.depth() - level;
+  const std::uint32_t rside = 1u << level;
   const std::uint32_t rx = static_cast<std::uint32_t>(r % rside), ry = static_cast<std::uint32_t>((r / rside) % rside),
                       rz = static_cast<std::uint32_t>(r / (static_cast<std::size_t>(rside) * rside));
   const std::uint32_t rlo[3] = {rx << rshift, ry << rshift, rz << rshift};
@@ -280,11 +281,61 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
   return splats;
 }
 
+// The level of the splat's regions for a batch: finer regions balance the threads better, but
+// list more photons twice (a photon's filter box w leaves wide crosses a border of regions S
+// leaves wide with odds about w / S on each of a surface's two axes). The level minimizes the
+// pass's time bound for P threads splatting regions of work W_r (total W, largest W_max) in
+// any order: (W + duplicates) / P + (1 - 1/P) W_max, work counted as the batch's photons per
+// region. The sums do not depend on the level (each voxel receives its photons in photon
+// order), so the choice is one of speed alone. Figure 1's pass (2 threads, depth 8, 8 mm
+// filter) chose level 2: 14% of its photons listed twice against level 3's 31%.
+int OctreeSplatStore::region_level(const SplatPhoton* photons, std::size_t n) const {
+  const int threads = std::max(1, threads_);
+  if (threads == 1 || n == 0) return 0;  // one region: no lists, no duplicates
+  const int depth = octree_.depth(), finest = std::min(depth, 5);
+  const std::size_t bins = std::size_t{1} << (3 * finest);
+  // Photons per region at the finest level, counted per thread (integers: any thread count sums
+  // the same counts), then merged.
+  std::vector<std::vector<std::uint32_t>> count(static_cast<std::size_t>(threads));
+  parallel_for(n, threads, std::size_t{1} << 14, [&](std::size_t b, std::size_t e, int t) {
+    std::vector<std::uint32_t>& c = count[static_cast<std::size_t>(t)];
+    if (c.empty()) c.assign(bins, 0);
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint32_t cell[3];
+      if (octree_.cell_of(photons[i].position, cell))
+        ++c[VoxelOctree::morton(cell[0], cell[1], cell[2]) >> (3 * (depth - finest))];
+    }
+  });
+  std::vector<std::uint64_t> total(bins, 0);  // Morton order: a region at level L is a run of bins
+  for (const auto& c : count)
+    for (std::size_t b = 0; b < c.size(); ++b) total[b] += c[b];
+  double all = 0;
+  for (std::uint64_t t : total) all += static_cast<double>(t);
+  if (all == 0) return 0;
+  const double width = 2.0 * h_ / octree_.voxel_side(), p = threads;
+  int best = 0;
+  double best_cost = 1.0;  // level 0: the whole batch on one thread
+  for (int level = 1; level <= finest; ++level) {
+    const std::size_t run = std::size_t{1} << (3 * (finest - level));
+    std::uint64_t largest = 0;
+    for (std::size_t b = 0; b < bins; b += run) {
+      std::uint64_t sum = 0;
+      for (std::size_t k = b; k < b + run; ++k) sum += total[k];
+      largest = std::max(largest, sum);
+    }
+    const double side = std::ldexp(1.0, depth - level), duplicates = std::min(1.0, 2.0 * width / side);
+    const double cost = (1.0 + duplicates) / p + (1.0 - 1.0 / p) * static_cast<double>(largest) / all;
+    if (cost < best_cost) best = level, best_cost = cost;
+  }
+  return best;
+}
+
 void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) {
-  // Regions: the cells at region_level_; a photon is listed under every region its filter box
-  // touches, and each region writes only its own voxels.
-  const int rshift = octree_.depth() - region_level_;
-  const std::uint32_t rside = 1u << region_level_;
+  // Regions: the cells at the batch's region level; a photon is listed under every region its
+  // filter box touches, and each region writes only its own voxels.
+  const int level = region_level(photons, n);
+  const int rshift = octree_.depth() - level;
+  const std::uint32_t rside = 1u << level;
   const std::size_t regions = static_cast<std::size_t>(rside) * rside * rside;
   const RegionLists lists = list_by_region(n, regions, [&](std::size_t i, auto&& f) {
     std::uint32_t lo[3], hi[3];
@@ -294,14 +345,22 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
         for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);
   }, threads_);
   const int group = group_shift(n);
+  // The largest regions first (then by index): the last regions to finish are small ones, so
+  // the threads end together (Graham's LPT order). Any order gives the same sums.
+  std::vector<std::uint32_t> order;
+  for (std::size_t r = 0; r < regions; ++r)
+    if (!lists.empty(r)) order.push_back(static_cast<std::uint32_t>(r));
+  auto size_of = [&](std::uint32_t r) { return lists.start[r + 1] - lists.start[r]; };
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return size_of(a) > size_of(b); });
   std::vector<std::size_t> splat_count(regions, 0);
   big_vector<std::uint8_t> reached(n, 0);  // written only as 0 -> 1
-  parallel_for(regions, threads_, 1, [&](std::size_t rb, std::size_t re, int) {
-    SplatCandidates cand;
-    for (std::size_t r = rb; r < re; ++r)
-      if (!lists.empty(r))
-        splat_count[r] = splat_region(photons, lists.members.data() + lists.start[r], lists.start[r + 1] - lists.start[r],
-                                      r, group, cand, reached.data());
+  std::vector<SplatCandidates> cand(static_cast<std::size_t>(std::max(1, threads_)));  // per thread, grown once
+  parallel_for(order.size(), threads_, 1, [&](std::size_t ob, std::size_t oe, int t) {
+    for (std::size_t o = ob; o < oe; ++o) {
+      const std::uint32_t r = order[o];
+      splat_count[r] = splat_region(photons, lists.members.data() + lists.start[r], size_of(r), r, level, group,
+                                    cand[static_cast<std::size_t>(t)], reached.data());
+    }
   });
   for (std::size_t r = 0; r < regions; ++r) splats_ += splat_count[r];
   for (std::uint8_t r : reached) lost_ += r == 0;
