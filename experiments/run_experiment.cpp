@@ -38,7 +38,7 @@ namespace {
 const std::vector<std::string> kColumns = {
     // what ran, and where it came from
     "experiment", "scene", "store", "engine", "params", "pipeline", "seed", "threads", "commit", "machine", "config",
-    "run_index", "repeat", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
+    "run_index", "repeat", "round", "tracer", "render_mode", "width", "height", "spp", "gather_rays", "photons_emitted",
     // speed and memory
     "photons_stored", "trace_s", "build_s", "render_s", "queries", "ns_per_query", "memory_bytes", "rss_before_bytes",
     "rss_peak_bytes",
@@ -103,6 +103,7 @@ struct Session {
   // Photon lists are traced once per emitted count and reused by the next runs.
   std::size_t cached_emitted = 0;
   std::uint64_t cached_seed = 0;
+  int cached_round = 0;
   // For store error bins of stores without their own kernel radius: a k-NN map of the same
   // photons (k: the store's own k, else 50), rebuilt when the photons or k change.
   std::unique_ptr<KdKnnStore> radius_map;
@@ -112,14 +113,32 @@ struct Session {
   PhotonList photons;
   PhotonStats photon_stats;
   std::unique_ptr<SeedErrorTable> seed_table;  // store_error.csv, with [store_error]
+  // rounds > 1: a run renders the same image in every round (results do not depend on timing);
+  // each round-0 image's pixel hash and file stem, by run identity, so a later round whose
+  // pixels hash the same names that file instead of writing a copy.
+  std::map<std::string, std::pair<std::uint64_t, std::string>> round_images;
 };
+
+// The run without its round: the identity its rounds share.
+std::string run_identity(const ExpandedRun& run) {
+  return run.store + "|" + run.params_text + "|" + run.pipeline + "|" + std::to_string(run.emitted) + "|" +
+         std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" + std::to_string(run.repeat) + "|" +
+         std::to_string(run.seed);
+}
+
+std::uint64_t pixel_hash(const Image& img) {  // FNV-1a over the pixels' bytes
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(img.pixels.data());
+  for (std::size_t i = 0, n = img.pixels.size() * sizeof(Rgb); i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ull;
+  return h ^ (static_cast<std::uint64_t>(img.width) << 32 | static_cast<std::uint32_t>(img.height));
+}
 
 // Adds one run's estimates to its configuration's seed split and rewrites store_error.csv.
 void add_seed_estimates(Session& s, const ExpandedRun& run, const std::map<std::string, std::string>& row,
                         const StoreEstimates& est) {
   const std::string key = run.store + "|" + run.params_text + "|" + run.pipeline + "|" + std::to_string(run.emitted) +
                           "|" + std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" +
-                          std::to_string(run.repeat);
+                          std::to_string(run.repeat) + "|" + std::to_string(run.round);
   if (!s.seed_table)
     s.seed_table = std::make_unique<SeedErrorTable>(s.ref_points, kEdgeProbeReach * glm::length(s.scene.bounds.extent()),
                                                     with_param_columns(SeedErrorTable::fixed_columns()),
@@ -186,10 +205,12 @@ void trace_and_build(Session& s, const ExpandedRun& run, const Tr& tracer, S& st
       return;
     }
   }
-  if (s.cached_emitted != run.emitted || s.cached_seed != run.seed) {
+  // A new round traces anew (the same photons), so each round's trace time is its own.
+  if (s.cached_emitted != run.emitted || s.cached_seed != run.seed || s.cached_round != run.round) {
     s.photons = trace_photon_list(s.scene, tracer, pp, &s.photon_stats);
     s.cached_emitted = run.emitted;
     s.cached_seed = run.seed;
+    s.cached_round = run.round;
   }
   r.trace_s = s.photon_stats.seconds;
   r.build = store.build(s.scene, s.photons, params, ctx);
@@ -243,15 +264,20 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   const ExperimentConfig& cfg = s.cfg;
   std::map<std::string, std::string> row;
   if (r.image.width > 0) {
-    const std::string stem = "images/" + std::to_string(run.index) + "_" + run.store;
+    std::string stem = "images/" + std::to_string(run.index) + "_" + run.store;
+    const std::uint64_t hash = cfg.rounds > 1 ? pixel_hash(r.image) : 0;
+    const auto same = s.round_images.find(run_identity(run));
+    const bool shared = run.round > 0 && same != s.round_images.end() && same->second.first == hash;
+    if (shared) stem = same->second.second;
+    else if (cfg.rounds > 1 && run.round == 0) s.round_images[run_identity(run)] = {hash, stem};
     // Provenance in the file itself (exrheader shows it): the image stays explained when copied.
-    write_exr(r.image, s.out + "/" + stem + ".exr",
+    if (!shared) write_exr(r.image, s.out + "/" + stem + ".exr",
               {{"octgi_commit", s.commit}, {"octgi_scene", cfg.scene_path}, {"octgi_config", cfg.path},
                {"octgi_experiment", cfg.name}, {"octgi_store", run.store}, {"octgi_params", run.params_text},
                {"octgi_seed", std::to_string(run.seed)}, {"octgi_spp", std::to_string(run.spp)},
                {"octgi_gather_rays", std::to_string(run.gather_rays)}, {"octgi_photons_emitted", std::to_string(run.emitted)},
                {"octgi_render_mode", std::string(render_mode_name(cfg.render))}, {"octgi_run_index", std::to_string(run.index)}});
-    write_png(r.image, s.out + "/" + stem + ".png");
+    if (!shared) write_png(r.image, s.out + "/" + stem + ".png");
     row["image"] = stem + ".png";
     if (s.reference) {
       const int f = cfg.reference_downscale;
@@ -264,7 +290,7 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
       row["smape"] = fmt(err.smape);
       row["black_pixels"] = std::to_string(black_where_lit(r.image, *s.reference, f, s.mask));
       if (cfg.error_map) {
-        write_png(error_map(scaled, *s.reference, s.mask), s.out + "/" + stem + "_error.png");
+        if (!shared) write_png(error_map(scaled, *s.reference, s.mask), s.out + "/" + stem + "_error.png");
         row["error_map"] = stem + "_error.png";
       }
       if (r.converged.width > 0) {
@@ -331,6 +357,7 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   row["config"] = fs::relative(fs::absolute(cfg.path), s.root).string();
   row["run_index"] = std::to_string(run.index);
   row["repeat"] = std::to_string(run.repeat);
+  row["round"] = std::to_string(run.round);
   row["tracer"] = cfg.tracer;
   row["render_mode"] = render_mode_name(cfg.render);
   row["width"] = std::to_string(s.width);
@@ -371,9 +398,9 @@ int run(const ExperimentArgs& args) {
   if (args.dry_run) {  // the expanded sweep, validated, before any file is touched
     for (const ExpandedRun& r : cfg.runs)
       if (r.index % args.shards == args.shard)
-        std::printf("run %zu: store=%s params=%s pipeline=%s emitted=%zu seed=%llu spp=%d gather_rays=%d repeat=%d\n", r.index,
+        std::printf("run %zu: store=%s params=%s pipeline=%s emitted=%zu seed=%llu spp=%d gather_rays=%d repeat=%d round=%d\n", r.index,
                     r.store.c_str(), r.params_text.empty() ? "(defaults)" : r.params_text.c_str(), r.pipeline.c_str(),
-                    r.emitted, static_cast<unsigned long long>(r.seed), r.spp, r.gather_rays, r.repeat);
+                    r.emitted, static_cast<unsigned long long>(r.seed), r.spp, r.gather_rays, r.repeat, r.round);
     return 0;
   }
   s.root = OCTGI_SOURCE_DIR;

@@ -4,7 +4,7 @@ side by side, each captioned with its photon phase and visualization times (and 
 import os
 import sys
 
-from octgi_results import read_rows
+from octgi_results import by_round, median, read_rows, round_ratios
 
 import matplotlib
 
@@ -23,24 +23,48 @@ def main():
         print(f"figure1.py: {path} missing or incomplete; run build/run_experiment experiments/configs/figure1.toml",
               file=sys.stderr)
         return 1
-    wanted = [r for r in rows if r["store"] in ("kd_precomputed", "octree_splat")]
+    rows = [r for r in rows if r["store"] in ("kd_precomputed", "octree_splat")]
+    rounds = by_round(rows)
+    wanted = rounds[0] if rounds else []  # the images are the same in every round
     if len(wanted) < 2:
         print("figure1.py: runs.csv needs a kd_precomputed and an octree_splat row", file=sys.stderr)
         return 1
     fig, axes = plt.subplots(1, len(wanted), figsize=(6 * len(wanted), 6.9), dpi=150)
     titles = {"kd_precomputed": "kd-tree: trace, balance, precompute at 1/4", "octree_splat": "octree texture: trace and splat"}
-    for ax, r in zip(axes, wanted):
+    def phase(r):
+        return float(r["trace_s"]) + float(r["build_s"])
+
+    def title(r):
+        if r["store"] == "octree_splat" and (r.get("param_index") or "octree") != "octree":
+            return f"octree texture, {r['param_index']} index (not the paper's): trace and splat"
+        return titles[r["store"]]
+
+    for i, (ax, r) in enumerate(zip(axes, wanted)):
         ax.imshow(mpimg.imread(os.path.join(run_dir, r["image"])))
         ax.set_axis_off()
-        phase = float(r["trace_s"]) + float(r["build_s"])
-        caption = (f"{titles[r['store']]}\nphoton phase {phase:.2f} s (trace {float(r['trace_s']):.2f} + build "
-                   f"{float(r['build_s']):.2f}), visualization {float(r['render_s']):.2f} s\n"
+        same = [rs[i] for rs in rounds if i < len(rs)]  # this run in every round
+        caption = (f"{title(r)}\nphoton phase {median([phase(x) for x in same]):.2f} s (trace "
+                   f"{median([float(x['trace_s']) for x in same]):.2f} + build {median([float(x['build_s']) for x in same]):.2f}), "
+                   f"visualization {median([float(x['render_s']) for x in same]):.3f} s"
+                   f"{f' (medians of {len(same)} rounds)' if len(same) > 1 else ''}\n"
                    f"{int(r['photons_emitted']):,} emitted, {int(r['photons_stored']):,} stored, "
                    f"relMSE {float(r['relmse'] or 'nan'):.4f}")
         ax.set_title(caption, fontsize=8)
+    kd = lambda rs: next((x for x in rs if x["store"] == "kd_precomputed"), None)  # noqa: E731
+    spread = ""
+    for i, r in enumerate(wanted):
+        if r["store"] != "octree_splat":
+            continue
+        octree = lambda rs, i=i: rs[i] if i < len(rs) else None  # noqa: E731
+        photon = round_ratios(rows, kd, octree, phase)
+        visual = round_ratios(rows, kd, octree, lambda x: float(x["render_s"]))
+        if len(photon) > 1:
+            spread += (f"\nkd / octree ({r.get('param_index') or 'octree'} index) per round: photon phase "
+                       f"{', '.join(f'{x:.2f}' for x in photon)} (median {median(photon):.2f}), visualization "
+                       f"{', '.join(f'{x:.2f}' for x in visual)} (median {median(visual):.2f})")
     fig.suptitle(f"Figure 1 ({wanted[0]['width']}x{wanted[0]['height']}, {wanted[0]['scene']}, commit {wanted[0]['commit']}, "
-                 f"{wanted[0]['machine']}, {wanted[0]['threads']} threads)", fontsize=9)
-    fig.tight_layout()
+                 f"{wanted[0]['machine']}, {wanted[0]['threads']} threads){spread}", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.035 * spread.count("\n")))  # room for the per-round lines
     out = os.path.join(run_dir, "figure1.png")
     tmp = out + ".tmp.png"
     fig.savefig(tmp)

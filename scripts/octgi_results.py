@@ -35,6 +35,32 @@ def read_rows(csv_path, allow_incomplete=False):
         return [r for r in csv.DictReader(f) if r.get("quick", "0") != "1"]
 
 
+def by_round(rows):
+    """Rows of a `rounds = N` config grouped by round, in order: [[round 0's rows], [round 1's
+    rows], ...]; rows from before the column existed are one round."""
+    rounds = {}
+    for r in rows:
+        rounds.setdefault(int(r.get("round") or 0), []).append(r)
+    return [rounds[k] for k in sorted(rounds)]
+
+
+def round_ratios(rows, first, second, value):
+    """value(first row) / value(second row) in each round, first and second picking one row of a
+    round's rows (None if absent): a speed ratio measured once per round in one process."""
+    out = []
+    for rs in by_round(rows):
+        a, b = first(rs), second(rs)
+        if a is not None and b is not None and value(b) > 0:
+            out.append(value(a) / value(b))
+    return out
+
+
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return None if n == 0 else (v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2]))
+
+
 def key_values(text):
     """The k=v;k=v text of a `params` or `detail` column as a dict of strings."""
     return dict(p.split("=", 1) for p in (text or "").split(";") if "=" in p)

@@ -5,8 +5,8 @@ import math
 import os
 import sys
 
-from octgi_results import (bootstrap_time_to_error, compare_intervals, configurations, depth_sweep_points,
-                           front_of_means, incomplete_mark, mean_ci, read_rows, run_time)
+from octgi_results import (bootstrap_time_to_error, by_round, compare_intervals, configurations, depth_sweep_points,
+                           front_of_means, incomplete_mark, mean_ci, median, read_rows, round_ratios, run_time)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
@@ -121,19 +121,44 @@ def main():
 
     fig = rows("figure1/runs.csv")
     if fig:
-        kd = next((r for r in fig if r["store"] == "kd_precomputed"), None)
-        oc = next((r for r in fig if r["store"] == "octree_splat"), None)
+        first_kd = lambda rs: next((r for r in rs if r["store"] == "kd_precomputed"), None)  # noqa: E731
+        def octree_with(index):
+            return lambda rs: next((r for r in rs if r["store"] == "octree_splat" and (r.get("param_index") or "octree") == index), None)
+
+        first_oc = octree_with("octree")  # the paper's index
+        kd, oc = first_kd(fig), first_oc(fig)
         for r in fig:
             stamp.add((r["commit"], r["machine"], r["threads"]))
         if kd and oc:
-            pk = float(kd["trace_s"]) + float(kd["build_s"])
-            po = float(oc["trace_s"]) + float(oc["build_s"])
+            # With rounds (kd, octree, kd, octree, ... in one process) the ratio of each round, and
+            # the median round's; times are medians over the rounds.
+            def over_rounds(store_of, value):
+                return median([value(x) for x in (store_of(rs) for rs in by_round(fig)) if x is not None])
+
+            def phase(r):
+                return float(r["trace_s"]) + float(r["build_s"])
+
+            def ratio_text(values):
+                if len(values) == 1:
+                    return f"{values[0]:.2f}x"
+                return f"{median(values):.2f}x (median of {len(values)} rounds; {min(values):.2f}-{max(values):.2f})"
+
+            pk, po = over_rounds(first_kd, phase), over_rounds(first_oc, phase)
             add("Figure 1 photon phase, kd-tree (trace, balance, precompute 1/4) vs octree (trace, splat)",
-                "182.7 s vs 59.5 s (3.07x)", f"{pk:.2f} s vs {po:.2f} s", f"{pk / po:.2f}x", "figure1/runs.csv")
-            rk, ro = float(kd["render_s"]), float(oc["render_s"])
-            add("Figure 1 direct visualization time", "5.2 s vs 1.54 s (3.4x)", f"{rk:.2f} s vs {ro:.2f} s",
-                f"{rk / ro:.2f}x", "figure1/runs.csv")
-            qk, qo = float(kd["ns_per_query"]), float(oc["ns_per_query"])
+                "182.7 s vs 59.5 s (3.07x)", f"{pk:.2f} s vs {po:.2f} s",
+                ratio_text(round_ratios(fig, first_kd, first_oc, phase)), "figure1/runs.csv")
+            render = lambda r: float(r["render_s"])  # noqa: E731
+            rk, ro = over_rounds(first_kd, render), over_rounds(first_oc, render)
+            add("Figure 1 direct visualization time", "5.2 s vs 1.54 s (3.4x)", f"{rk:.3f} s vs {ro:.3f} s",
+                ratio_text(round_ratios(fig, first_kd, first_oc, render)), "figure1/runs.csv")
+            packed = octree_with("packed")
+            if packed(fig):
+                pp, rp = over_rounds(packed, phase), over_rounds(packed, render)
+                add("Figure 1 photon phase, kd-tree vs octree with the packed index (not the paper's)", "-",
+                    f"{pk:.2f} s vs {pp:.2f} s", ratio_text(round_ratios(fig, first_kd, packed, phase)), "figure1/runs.csv")
+                add("Figure 1 direct visualization time, kd-tree vs octree with the packed index", "-",
+                    f"{rk:.3f} s vs {rp:.3f} s", ratio_text(round_ratios(fig, first_kd, packed, render)), "figure1/runs.csv")
+            qk, qo = over_rounds(first_kd, lambda r: float(r["ns_per_query"])), over_rounds(first_oc, lambda r: float(r["ns_per_query"]))
             add("Query inside the visualization, kd 1-NN precomputed vs octree", "> 10x", f"{qk:.0f} ns vs {qo:.0f} ns",
                 f"{qk / qo:.1f}x", "figure1/runs.csv")
             add("Figure 1 image error (relMSE vs path-traced reference)", "not given",

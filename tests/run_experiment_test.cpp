@@ -120,6 +120,34 @@ TEST(RunExperiment, EverySeedOfASeedListRunsEveryRunAgainstOneReference) {
   EXPECT_EQ(rows[1][key], rows[4][key]);        // one reference for every seed
 }
 
+TEST(RunExperiment, RoundsInterleaveTheRunsAndLaterRoundsNameTheFirstRoundsIdenticalImage) {
+  std::string dir = test::temp_dir();
+  std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n[[run]]\nstore = \"octree_splat\"\npipeline = \"stream\"\n"
+                                 "params = { depth = 5 }\n");
+  text.replace(text.find("seed = 3"), 8, "seed = 3\nrounds = 3");
+  const std::string cfg = test::write_file(dir, "c.toml", text);
+  Result r = run_tool(cfg + " --out " + dir + "/out", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = test::read_csv(dir + "/out/runs.csv");
+  ASSERT_EQ(rows.size(), 7u);  // header and 2 runs x 3 rounds
+  const int store = test::column(rows[0], "store"), round = test::column(rows[0], "round"),
+            image = test::column(rows[0], "image"), relmse = test::column(rows[0], "relmse");
+  const std::vector<std::pair<std::string, std::string>> want = {
+      {"kd_knn", "0"}, {"octree_splat", "0"}, {"kd_knn", "1"}, {"octree_splat", "1"}, {"kd_knn", "2"}, {"octree_splat", "2"}};
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(rows[i + 1][store], want[i].first);
+    EXPECT_EQ(rows[i + 1][round], want[i].second);
+    // The same photons and pixels every round (the list traced anew): the same image, so the
+    // row names round 0's file and no copy is written.
+    EXPECT_EQ(rows[i + 1][image], rows[1 + i % 2][image]);
+    EXPECT_EQ(rows[i + 1][relmse], rows[1 + i % 2][relmse]);
+  }
+  EXPECT_NE(rows[1][image], rows[2][image]);
+  std::size_t images = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/out/images")) images += f.path().extension() == ".png";
+  EXPECT_EQ(images, 2u);
+}
+
 TEST(RunExperiment, PixelSampleAndGatherRayListsAreSwept) {
   std::string dir = test::temp_dir();
   std::string text = config_text("[[run]]\nstore = \"kd_knn\"\n");

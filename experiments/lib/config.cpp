@@ -113,6 +113,7 @@ void read_top(const TomlInput& in, const toml::table& root, ExperimentConfig& c)
   }
   c.seed = c.seeds.front();
   if (const toml::node* n = root.get("threads")) c.threads = static_cast<int>(in.integer(*n, "threads", 0, 1024));
+  if (const toml::node* n = root.get("rounds")) c.rounds = static_cast<int>(in.integer(*n, "rounds", 1, 1000));
   if (const toml::node* n = root.get("tracer")) {
     c.tracer = in.string(*n, "tracer");
     const auto& names = tracer_names();
@@ -285,7 +286,7 @@ ExperimentConfig load_config(const std::string& path, const std::vector<std::str
   const TomlInput in{path};
   toml::table root = parse_config_file(path);
   for (const auto& o : overrides) apply_override(root, o);
-  in.only(root, {"experiment", "description", "scene", "seed", "threads", "tracer", "photons", "render", "reference",
+  in.only(root, {"experiment", "description", "scene", "seed", "threads", "rounds", "tracer", "photons", "render", "reference",
                  "store_error", "error", "run", "output"}, "");
   ExperimentConfig c;
   c.path = path;
@@ -294,9 +295,23 @@ ExperimentConfig load_config(const std::string& path, const std::vector<std::str
   read_render(in, root, c);
   const toml::array* runs = root["run"].as_array();
   if (!runs || runs->empty()) throw InputError(path, 0, "run", "no [[run]] entries");
-  // Seeds outermost: every run of one seed, then the next (photon lists are reused within one).
-  for (std::uint64_t seed : c.seeds)
+  // Seeds outermost: every run of one seed, then the next (photon lists are reused within one);
+  // within a seed, round by round.
+  for (std::uint64_t seed : c.seeds) {
+    const std::size_t first = c.runs.size();
     for (const toml::node& rn : *runs) expand_run(in, rn, emitted, seed, c);
+    const std::size_t per_round = c.runs.size() - first;
+    if (static_cast<double>(c.runs.size()) + static_cast<double>(per_round) * (c.rounds - 1) > static_cast<double>(kMaxRuns))
+      throw InputError(path, in.line(*root.get("rounds")), "rounds", "the runs times " + std::to_string(c.rounds) + " rounds exceed " +
+                                              std::to_string(kMaxRuns) + " runs per config");
+    for (int round = 1; round < c.rounds; ++round)
+      for (std::size_t i = first; i < first + per_round; ++i) {
+        ExpandedRun x = c.runs[i];
+        x.round = round;
+        x.index = c.runs.size();
+        c.runs.push_back(std::move(x));
+      }
+  }
   // The copy kept beside the results: overrides applied, the scene as an absolute path (the copy
   // lives elsewhere than the config it came from).
   root.insert_or_assign("scene", std::filesystem::absolute(c.scene_path).lexically_normal().string());

@@ -22,6 +22,7 @@ struct ExpandedRun {
   std::uint64_t seed = 1;       // photon and pixel seed of this run (one of the config's seeds)
   int spp = 1, gather_rays = 64;  // this run's pixel samples and gather rays (lists in [render] sweep)
   int repeat = 0;
+  int round = 0;                // `rounds = N`: the interleaved round (every run once per round)
   long line = 0;                // [[run]] line in the config
 };
 
@@ -33,6 +34,9 @@ struct ExperimentConfig {
   std::string path, name, scene_path, tracer = "kd_wald";
   std::uint64_t seed = 1;              // the first seed: the reference's and the store-error points'
   std::vector<std::uint64_t> seeds{1};  // `seed = [1, 2, 3, 4]`: every run once per seed (intervals)
+  // `rounds = N`: every run N times, round by round (run 1, run 2, ..., run 1, run 2, ...), so a
+  // speed ratio between runs is measured N times in one process on an equally drifting machine.
+  int rounds = 1;
   int threads = 0;
   RenderKind render = RenderKind::direct_visualization;
   bool error_map = false;  // [render] error_map: a false-colour error map beside each image (metrics.h)
