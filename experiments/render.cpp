@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
             Pcg32 rng(1, y * cam.width + x);
             Rgb sum(0.0f);
             for (long long s = 0; s < spp; ++s) {
-              Ray r = cam.generate(x + rng.uniform(), y + rng.uniform());
+              const float jitter_y = rng.uniform(), jitter_x = rng.uniform();  // g++'s order, stated (not as arguments)
+              Ray r = cam.generate(x + jitter_x, y + jitter_y);
               Hit h = tr.intersect(r);
               if (!h.found()) continue;
               SurfacePoint sp = surface_at(scene, r, h);

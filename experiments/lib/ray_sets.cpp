@@ -46,7 +46,10 @@ std::vector<SurfaceSample> area_samples(const Scene& scene, std::size_t count, s
     double pick = rng.uniform() * acc;
     auto k = std::min<std::size_t>(std::upper_bound(cdf.begin(), cdf.end(), pick) - cdf.begin(), cdf.size() - 1);
     float b1, b2;
-    uniform_triangle(rng.uniform(), rng.uniform(), b1, b2);
+    // Draws in a stated order, not as a call's arguments (evaluated in an unspecified order):
+    // g++'s, so the ray sets are unchanged, and the same under clang.
+    const float r2 = rng.uniform(), r1 = rng.uniform();
+    uniform_triangle(r1, r2, b1, b2);
     out[i] = SurfaceSample{static_cast<std::uint32_t>(k), b1, b2};
   }
   return out;
@@ -59,7 +62,8 @@ std::vector<Ray> gather_rays(const Scene& scene, std::size_t count, std::uint64_
     Pcg32 rng(seed ^ 0x5eed, i);
     const vec3 n = scene.normals[pts[i].prim];
     const vec3 p = scene.point(pts[i].prim, pts[i].u, pts[i].v);
-    rays[i] = Ray{offset_origin(p, n), cosine_direction(n, rng.uniform(), rng.uniform()), 0.0f, kInf};
+    const float d2 = rng.uniform(), d1 = rng.uniform();
+    rays[i] = Ray{offset_origin(p, n), cosine_direction(n, d1, d2), 0.0f, kInf};
   }
   return rays;
 }
@@ -69,7 +73,8 @@ std::vector<Ray> random_rays(const Scene& scene, std::size_t count, std::uint64_
   const vec3 lo = scene.bounds.lo, ext = scene.bounds.extent();
   for (std::size_t i = 0; i < count; ++i) {
     Pcg32 rng(seed, i);
-    vec3 o = lo + ext * vec3(rng.uniform(), rng.uniform(), rng.uniform());
+    const float uz = rng.uniform(), uy = rng.uniform(), ux = rng.uniform();
+    vec3 o = lo + ext * vec3(ux, uy, uz);
     float z = 1.0f - 2.0f * rng.uniform(), phi = 2.0f * kPi * rng.uniform();
     float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
     rays[i] = Ray{o, vec3(r * std::cos(phi), r * std::sin(phi), z), 0.0f, kInf};

@@ -40,7 +40,10 @@ Rgb light_sample_mis(const Scene& scene, const T& tracer, const SurfacePoint& sp
   Rgb e(0.0f);
   const vec3 origin = offset_origin(sp.position, sp.normal);
   if (!scene.emitters.empty()) {
-    AreaLightSample ls = scene.sample_area_light(rng.uniform(), rng.uniform(), rng.uniform());
+    // Draws in a stated order (a call's arguments are evaluated in an unspecified one): g++'s,
+    // so its references are unchanged, and the same under clang.
+    const float u2 = rng.uniform(), u1 = rng.uniform(), u_pick = rng.uniform();
+    AreaLightSample ls = scene.sample_area_light(u_pick, u1, u2);
     vec3 to = ls.position - origin;
     float d2 = glm::dot(to, to), inv_d = 1.0f / std::sqrt(d2);
     float cos_x = glm::dot(sp.normal, to) * inv_d, cos_y = -glm::dot(ls.normal, to) * inv_d;
@@ -89,7 +92,8 @@ Rgb path_radiance(const Scene& scene, const T& tracer, Ray ray, Pcg32& rng, floa
     }
     beta *= m.albedo;  // BRDF albedo/pi times cos over the cosine pdf cos/pi
     if (max_component(beta) <= 0.0f) break;
-    const vec3 dir = cosine_direction(sp.normal, rng.uniform(), rng.uniform());
+    const float d2 = rng.uniform(), d1 = rng.uniform();  // g++'s order, stated
+    const vec3 dir = cosine_direction(sp.normal, d1, d2);
     pdf_bsdf = glm::dot(dir, sp.normal) / kPi;
     ray = Ray{offset_origin(sp.position, sp.normal), dir, 0.0f, kInf};
   }
