@@ -9,7 +9,9 @@
 // voxels spill out of its home line; at depth 4-6 tags carry the cell's low product bits.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <vector>
 #include <limits>
 
 #include "stores/common/leaf_answers.h"
@@ -116,6 +118,30 @@ TEST(LeafAnswers, EmptyCellsFindNothing) {
         empty += !has;
       }
   EXPECT_GT(empty, side * side * side / 2);  // most of the cube is empty: the early exit ran
+}
+
+TEST(LeafAnswers, VectorHalvesEqualTheScalarConversionValueForValue) {
+  // Edge values (zeros, NaN, infinities, the half range's ends, the subnormal and rounding ties)
+  // and 2^20 random bit patterns, as irradiance and as signed normal components.
+  std::vector<float> values = {0.0f, -0.0f, std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::quiet_NaN(),
+                               std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), 65504.0f,
+                               65519.0f, 65520.0f, 1e30f, std::ldexp(1.0f, -24), std::ldexp(1.0f, -25), std::ldexp(1.5f, -25),
+                               std::ldexp(1.0f, -26), std::ldexp(1.0f, -14), std::ldexp(1.0f, -15), 1.0f + std::ldexp(1.0f, -11),
+                               1.0f + std::ldexp(3.0f, -11), -1.0f, 0.7071f, std::numeric_limits<float>::denorm_min()};
+  Pcg32 rng(5, 1);
+  for (int i = 0; i < (1 << 20); ++i) values.push_back(std::bit_cast<float>(rng.next_u32()));
+  for (std::size_t i = 0; i + 4 <= values.size(); i += 4) {
+    for (int shift = 0; shift < 4 && i + shift + 4 <= values.size(); shift += 3) {  // every value in a lane 0 and 3
+      const float* in = values.data() + i + shift;
+      std::uint16_t e[4], n[4];
+      LeafAnswers::to_halves(in, e, false);
+      LeafAnswers::to_halves(in, n, true);
+      for (int k = 0; k < 4; ++k) {
+        ASSERT_EQ(e[k], LeafAnswers::float_to_half(in[k])) << in[k];
+        ASSERT_EQ(n[k], LeafAnswers::signed_half(in[k])) << in[k];
+      }
+    }
+  }
 }
 
 }  // namespace
