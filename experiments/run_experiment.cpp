@@ -119,11 +119,11 @@ struct Session {
   std::map<std::string, std::pair<std::uint64_t, std::string>> round_images;
 };
 
-// The run without its round: the identity its rounds share.
-std::string run_identity(const ExpandedRun& run) {
+// What a run is, without its seed and round: the seed table splits a configuration's seeds
+// under it (with the round), and a run's rounds share it (with the seed).
+std::string run_key(const ExpandedRun& run) {
   return run.store + "|" + run.params_text + "|" + run.pipeline + "|" + std::to_string(run.emitted) + "|" +
-         std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" + std::to_string(run.repeat) + "|" +
-         std::to_string(run.seed);
+         std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" + std::to_string(run.repeat);
 }
 
 std::uint64_t pixel_hash(const Image& img) {  // FNV-1a over the pixels' bytes
@@ -136,9 +136,7 @@ std::uint64_t pixel_hash(const Image& img) {  // FNV-1a over the pixels' bytes
 // Adds one run's estimates to its configuration's seed split and rewrites store_error.csv.
 void add_seed_estimates(Session& s, const ExpandedRun& run, const std::map<std::string, std::string>& row,
                         const StoreEstimates& est) {
-  const std::string key = run.store + "|" + run.params_text + "|" + run.pipeline + "|" + std::to_string(run.emitted) +
-                          "|" + std::to_string(run.spp) + "|" + std::to_string(run.gather_rays) + "|" +
-                          std::to_string(run.repeat) + "|" + std::to_string(run.round);
+  const std::string key = run_key(run) + "|" + std::to_string(run.round);
   if (!s.seed_table)
     s.seed_table = std::make_unique<SeedErrorTable>(s.ref_points, kEdgeProbeReach * glm::length(s.scene.bounds.extent()),
                                                     with_param_columns(SeedErrorTable::fixed_columns()),
@@ -265,11 +263,17 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
   std::map<std::string, std::string> row;
   if (r.image.width > 0) {
     std::string stem = "images/" + std::to_string(run.index) + "_" + run.store;
-    const std::uint64_t hash = cfg.rounds > 1 ? pixel_hash(r.image) : 0;
-    const auto same = s.round_images.find(run_identity(run));
-    const bool shared = run.round > 0 && same != s.round_images.end() && same->second.first == hash;
-    if (shared) stem = same->second.second;
-    else if (cfg.rounds > 1 && run.round == 0) s.round_images[run_identity(run)] = {hash, stem};
+    bool shared = false;  // a later round's image, the same as round 0's: no copy written
+    if (cfg.rounds > 1) {
+      const std::string identity = run_key(run) + "|" + std::to_string(run.seed);
+      const std::uint64_t hash = pixel_hash(r.image);
+      if (run.round == 0) {
+        s.round_images[identity] = {hash, stem};
+      } else if (const auto first = s.round_images.find(identity); first != s.round_images.end() && first->second.first == hash) {
+        shared = true;
+        stem = first->second.second;
+      }
+    }
     // Provenance in the file itself (exrheader shows it): the image stays explained when copied.
     if (!shared) write_exr(r.image, s.out + "/" + stem + ".exr",
               {{"octgi_commit", s.commit}, {"octgi_scene", cfg.scene_path}, {"octgi_config", cfg.path},

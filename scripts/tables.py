@@ -158,7 +158,8 @@ def main():
                     f"{pk:.2f} s vs {pp:.2f} s", ratio_text(round_ratios(fig, first_kd, packed, phase)), "figure1/runs.csv")
                 add("Figure 1 direct visualization time, kd-tree vs octree with the packed index", "-",
                     f"{rk:.3f} s vs {rp:.3f} s", ratio_text(round_ratios(fig, first_kd, packed, render)), "figure1/runs.csv")
-            qk, qo = over_rounds(first_kd, lambda r: float(r["ns_per_query"])), over_rounds(first_oc, lambda r: float(r["ns_per_query"]))
+            query = lambda r: float(r["ns_per_query"])  # noqa: E731
+            qk, qo = over_rounds(first_kd, query), over_rounds(first_oc, query)
             add("Query inside the visualization, kd 1-NN precomputed vs octree", "> 10x", f"{qk:.0f} ns vs {qo:.0f} ns",
                 f"{qk / qo:.1f}x", "figure1/runs.csv")
             add("Figure 1 image error (relMSE vs path-traced reference)", "not given",
