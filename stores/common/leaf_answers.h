@@ -273,8 +273,9 @@ class LeafAnswers {
            from_half_scale_;
 #endif
   }
+
  public:
-  // Four values as halves, as float_to_half (is_signed: signed_half) gives them value for value:
+  // The half conversions, public for their tests. Four values as halves, as float_to_half (is_signed: signed_half) gives them value for value:
   // with F16C one clamp and one conversion instruction (the scalar pair was most of filling the
   // table, 28 of 40 ms at figure 1's 524k voxels). Clamped first so the instruction's own
   // choices (infinity above 65504, NaN, the sign of a negative) never apply: irradiance to
@@ -314,8 +315,6 @@ class LeafAnswers {
     return (h & 0x8000u) ? -magnitude : magnitude;
   }
  private:
-
-
   int depth_ = 1, line_bits_ = 2, home_shift_ = 62;  // home_shift_ = 64 - line_bits_, kept for the query
   // The query's constants as it loads them: the cube's origin, 1 / voxel side, 2^D.
   alignas(16) float origin4_[4] = {}, inv_side4_[4] = {1.0f, 1.0f, 1.0f, 1.0f};
