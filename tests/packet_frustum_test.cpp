@@ -14,8 +14,8 @@
 namespace octgi {
 namespace {
 
-RayLanes lanes_of(const Ray* rays, int n, float o[3][kRayPacket], float d[3][kRayPacket]) {
-  for (int l = 0; l < kRayPacket; ++l) {
+RayLanes lanes_of(const Ray* rays, int n, float o[3][kRayLanes], float d[3][kRayLanes]) {
+  for (int l = 0; l < kRayLanes; ++l) {
     const Ray r = rays[l < n ? l : 0];
     for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a];
   }
@@ -57,9 +57,9 @@ std::size_t missed_hits(std::size_t packets, std::uint64_t seed, std::size_t& hi
     const vec3 vertex = p % 2 ? tri.v1 : tri.v2;
     if (tangent) eye = vertex + glm::normalize(glm::cross(tri.v1 - tri.v0, tri.v2 - tri.v0)) * size * std::pow(10.0f, uniform(-0.3f, 4.0f));
     const float spread = p % 3 == 0 || tangent ? 0.0f : std::pow(10.0f, uniform(-7.0f, -1.3f));
-    Ray rays[kRayPacket];
+    Ray rays[kRayLanes];
     bool any = false;
-    for (int l = 0; l < kRayPacket; ++l) {
+    for (int l = 0; l < kRayLanes; ++l) {
       // Barycentrics with some exactly on a vertex or an edge.
       float b1 = rng.uniform(), b2 = rng.uniform();
       if (b1 + b2 > 1.0f) b1 = 1.0f - b1, b2 = 1.0f - b2;
@@ -74,9 +74,9 @@ std::size_t missed_hits(std::size_t packets, std::uint64_t seed, std::size_t& hi
       any |= wald_hits(tri, rays[l]);
     }
     hits += any;
-    float o[3][kRayPacket], d[3][kRayPacket];
+    float o[3][kRayLanes], d[3][kRayLanes];
     PacketFrustum frustum;
-    if (!frustum.build(lanes_of(rays, kRayPacket, o, d), (1u << kRayPacket) - 1)) continue;
+    if (!frustum.build(lanes_of(rays, kRayLanes, o, d), (1u << kRayLanes) - 1)) continue;
     const std::uint32_t prim = 0;
     const std::vector<Triangle> tris{tri};
     const TriangleSpheres spheres = TriangleSpheres::make(tris, &prim, 1);
@@ -98,8 +98,9 @@ TEST(PacketFrustum, SkipsMostOfAPrimaryBlocksLeafTriangles) {  // measured: 28% 
   const KdWaldTracer kd(scene);
   std::size_t present = 0, kept = 0;
   for (std::size_t b = 0; b + 1 < blocks.start.size(); b += 7) {
-    const int n = static_cast<int>(blocks.start[b + 1] - blocks.start[b]);
-    float o[3][kRayPacket], d[3][kRayPacket];
+    // The block's first vector packet, as intersect_packet cuts it.
+    const int n = std::min(kRayLanes, static_cast<int>(blocks.start[b + 1] - blocks.start[b]));
+    float o[3][kRayLanes], d[3][kRayLanes];
     PacketFrustum frustum;
     ASSERT_TRUE(frustum.build(lanes_of(blocks.rays.data() + blocks.start[b], n, o, d), (1u << n) - 1));
     // The triangles the block's first ray meets in its leaves.
@@ -117,17 +118,18 @@ TEST(PacketFrustum, SkipsMostOfAPrimaryBlocksLeafTriangles) {  // measured: 28% 
 }
 
 TEST(PacketFrustum, NoFrustumForSeveralOriginsOrWideSpreads) {
-  Ray rays[kRayPacket];
-  for (int l = 0; l < kRayPacket; ++l) rays[l] = Ray{vec3(0.0f), glm::normalize(vec3(0.01f * l, 0.0f, 1.0f)), 0.0f, kInf};
-  float o[3][kRayPacket], d[3][kRayPacket];
+  Ray rays[kRayLanes];
+  for (int l = 0; l < kRayLanes; ++l) rays[l] = Ray{vec3(0.0f), glm::normalize(vec3(0.01f * l, 0.0f, 1.0f)), 0.0f, kInf};
+  float o[3][kRayLanes], d[3][kRayLanes];
   PacketFrustum f;
-  EXPECT_TRUE(f.build(lanes_of(rays, kRayPacket, o, d), 0xFFFFu));
-  rays[5].origin.x = 1e-6f;
-  EXPECT_FALSE(f.build(lanes_of(rays, kRayPacket, o, d), 0xFFFFu));
-  EXPECT_TRUE(f.build(lanes_of(rays, kRayPacket, o, d), 0xFFFFu & ~(1u << 5)));  // that lane not in the packet
-  rays[5].origin.x = 0.0f;
-  rays[9].dir = glm::normalize(vec3(1.0f, 0.0f, 0.2f));  // 79 degrees off the others
-  EXPECT_FALSE(f.build(lanes_of(rays, kRayPacket, o, d), 0xFFFFu));
+  const unsigned all = (1u << kRayLanes) - 1;
+  EXPECT_TRUE(f.build(lanes_of(rays, kRayLanes, o, d), all));
+  rays[1].origin.x = 1e-6f;
+  EXPECT_FALSE(f.build(lanes_of(rays, kRayLanes, o, d), all));
+  EXPECT_TRUE(f.build(lanes_of(rays, kRayLanes, o, d), all & ~(1u << 1)));  // that lane not in the packet
+  rays[1].origin.x = 0.0f;
+  rays[kRayLanes - 1].dir = glm::normalize(vec3(1.0f, 0.0f, 0.2f));  // 79 degrees off the others
+  EXPECT_FALSE(f.build(lanes_of(rays, kRayLanes, o, d), all));
 }
 
 }  // namespace

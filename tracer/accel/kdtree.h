@@ -110,6 +110,9 @@ class KdTree {
   const big_vector<Record>& records() const { return records_; }
 
  private:
+  // The rays of one vector packet (up to kRayLanes); intersect_packet cuts its rays into these.
+  void intersect_lanes(const Ray* rays, Hit* hits, int n) const;
+
   struct Todo {
     std::uint32_t node;
     float tmin, tmax;

@@ -1,7 +1,8 @@
-// Ray packets through the kd-tree: up to kRayPacket rays that share an origin (a pinhole
-// camera's primary rays of a 4x4 pixel block) descend together, so a node is fetched and its
-// split distances computed once for all of them in vector registers (Wald, Slusallek, Benthin
-// and Wagner 2001, "Interactive rendering with coherent ray tracing", section 4.2).
+// Ray packets through the kd-tree: up to kRayLanes rays that share an origin (a pinhole
+// camera's primary rays of a 4x4 pixel block, or of its halves or quarters where the vector
+// registers are narrower: ray_packet.h) descend together, so a node is fetched and its split
+// distances computed once for all of them in vector registers (Wald, Slusallek, Benthin and
+// Wagner 2001, "Interactive rendering with coherent ray tracing", section 4.2).
 // Each ray takes exactly its single-ray path (KdTree::traverse): at an inner node a lane goes
 // to the near child, the far child or both by traverse's own three tests, and the packet visits
 // a child if any lane does, the lanes that do not being masked out; a lane stops where its
@@ -13,7 +14,7 @@
 // order must be the packet's common one: a lane whose order differs (its origin on the split
 // plane, or rays of different origins) leaves the packet and is traced alone at the end.
 // Cost per packet: one node visit per node any lane visits (about 30 vector operations) plus
-// the leaf tests; for coherent rays the node visits are shared by all 16. A primary ray meets
+// the leaf tests; for coherent rays the node visits are shared by all its rays. A primary ray meets
 // about 100 leaf triangles (the SAH's leaves hold 16-20, priced as one packet test for a single
 // ray), 75% of its time before the frustum cull, which keeps about a fifth of them
 // (bench_tracers' primary_packet row).
@@ -25,11 +26,16 @@ namespace octgi {
 
 template <class Test>
 void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
+  for (int first = 0; first < n; first += kRayLanes) intersect_lanes(rays + first, hits + first, std::min(kRayLanes, n - first));
+}
+
+template <class Test>
+void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
   using namespace raypacket;
-  alignas(64) float o[3][kRayPacket], d[3][kRayPacket], inv[3][kRayPacket], tmin[kRayPacket];
-  alignas(64) float hit_t[kRayPacket];
+  alignas(64) float o[3][kRayLanes], d[3][kRayLanes], inv[3][kRayLanes], tmin[kRayLanes];
+  alignas(64) float hit_t[kRayLanes];
   unsigned live = 0;
-  for (int l = 0; l < kRayPacket; ++l) {
+  for (int l = 0; l < kRayLanes; ++l) {
     // Unused lanes get a harmless ray and stay out of every mask.
     const Ray r = l < n ? rays[l] : Ray{vec3(0.0f), vec3(1.0f), 0.0f, 0.0f};
     for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a], inv[a][l] = 1.0f / r.dir[a];

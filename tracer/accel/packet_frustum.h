@@ -126,12 +126,12 @@ class PacketFrustum {
  private:
   static float sum(raypacket::rfloat x) {
     float t = 0.0f;
-    for (int l = 0; l < kRayPacket; ++l) t += x[l];
+    for (int l = 0; l < kRayLanes; ++l) t += x[l];
     return t;
   }
   static float least(raypacket::rfloat x) {
     float m = x[0];
-    for (int l = 1; l < kRayPacket; ++l) m = std::min(m, x[l]);
+    for (int l = 1; l < kRayLanes; ++l) m = std::min(m, x[l]);
     return m;
   }
   float o_[3] = {0, 0, 0};

@@ -1,34 +1,49 @@
-// Ray packets: kRayPacket rays in structure-of-arrays vectors (GCC vector extensions, as in
-// triangle_packets.h) and their running closest hits, for tests of one triangle against all of
-// them (WaldPacketTest::intersect_rays) and the kd-tree's packet traversal (kdtree_packets.h).
+// Ray packets: the rays of one vector, kRayLanes of them in structure-of-arrays vectors (GCC
+// vector extensions, as in triangle_packets.h), and their running closest hits, for tests of
+// one triangle against all of them (WaldPacketTest::intersect_rays) and the kd-tree's packet
+// traversal (kdtree_packets.h).
+// kRayLanes is the target's float register width, not the caller's packet: GCC lowers a
+// comparison or a select of a vector wider than the target's registers lane by lane, through
+// the stack (scalar compares, then partial stores read back whole, which stall store
+// forwarding). With 16 lanes on AVX2 (Zen 3) the packet traversal traced 1.96 Mrays/s against
+// the single-ray traversal's 6.77 (bench_tracers primary_packet, 1 thread). A caller's packet
+// of kRayPacket rays (the gatherer's 4x4 pixel block) is traced as kRayPacket / kRayLanes
+// vector packets.
 #pragma once
 #include <cstdint>
 #include <cstring>
-#if defined(__AVX__)
+#if defined(__SSE__)
 #include <immintrin.h>
 #endif
 
 namespace octgi {
 
 inline constexpr int kRayPacket = 16;
+#if defined(__AVX512F__)
+inline constexpr int kRayLanes = 16;  // one zmm register per field
+#elif defined(__AVX__)
+inline constexpr int kRayLanes = 8;   // one ymm
+#else
+inline constexpr int kRayLanes = 4;   // one xmm (or the scalar fallback's four)
+#endif
+static_assert(kRayPacket % kRayLanes == 0);
 
 namespace raypacket {
 
-typedef float rfloat __attribute__((vector_size(4 * kRayPacket)));
-typedef std::int32_t rint __attribute__((vector_size(4 * kRayPacket)));
+typedef float rfloat __attribute__((vector_size(4 * kRayLanes)));
+typedef std::int32_t rint __attribute__((vector_size(4 * kRayLanes)));
 
 // Bit l set where lane l of the comparison mask m is true (all ones).
 inline unsigned bits(rint m) {
 #if defined(__AVX512F__)
   return static_cast<unsigned>(_mm512_cmplt_epi32_mask((__m512i)m, _mm512_setzero_si512()));
 #elif defined(__AVX__)
-  __m256 lo, hi;
-  std::memcpy(&lo, &m, sizeof lo);
-  std::memcpy(&hi, reinterpret_cast<const char*>(&m) + sizeof lo, sizeof hi);
-  return static_cast<unsigned>(_mm256_movemask_ps(lo)) | static_cast<unsigned>(_mm256_movemask_ps(hi)) << 8;
+  return static_cast<unsigned>(_mm256_movemask_ps((__m256)m));
+#elif defined(__SSE__)
+  return static_cast<unsigned>(_mm_movemask_ps((__m128)m));
 #else
   unsigned b = 0;
-  for (int l = 0; l < kRayPacket; ++l) b |= static_cast<unsigned>(m[l] < 0) << l;
+  for (int l = 0; l < kRayLanes; ++l) b |= static_cast<unsigned>(m[l] < 0) << l;
   return b;
 #endif
 }
@@ -36,7 +51,7 @@ inline unsigned bits(rint m) {
 // All ones in the lanes whose bit is set in b.
 inline rint lanes(unsigned b) {
   rint bit;
-  for (int l = 0; l < kRayPacket; ++l) bit[l] = static_cast<std::int32_t>(1u << l);
+  for (int l = 0; l < kRayLanes; ++l) bit[l] = static_cast<std::int32_t>(1u << l);
   return (bit & static_cast<std::int32_t>(b)) != 0;
 }
 
