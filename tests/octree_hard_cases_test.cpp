@@ -2,6 +2,7 @@
 // walls, creases and corners, huge accumulations, extreme depths, and determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "stores/kd_knn/kd_knn_store.h"
@@ -9,6 +10,7 @@
 #include "stores/kd_to_octree/kd_to_octree_store.h"
 #include "stores/octree_splat/octree_splat_store.h"
 #include "tests/store_checks.h"
+#include "tracer/core/rng.h"
 
 namespace octgi {
 namespace {
@@ -59,6 +61,31 @@ TEST(OctreeHardCases, PhotonsExactlyOnCellFacesEdgesAndCornersSplatLikeAnyOther)
     ++checked;
   }
   EXPECT_GT(checked, 100u);
+}
+
+// The vector forms (AVX-512 compress, AVX2 table) against the plain definition, for every
+// length up to 70 (whole vectors and tails), signs mixed at random, with zeros, negative zeros
+// and NaNs (never kept).
+TEST(OctreeHardCases, CompactAcceptedKeepsTheNonNegativeIndicesInOrder) {
+  Pcg32 rng(11, 3);
+  std::vector<float> out;
+  std::vector<std::uint32_t> hit, expected;
+  for (std::size_t m = 0; m <= 70; ++m) {
+    for (int trial = 0; trial < 20; ++trial) {
+      out.assign(m, 0.0f);
+      expected.clear();
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::uint32_t kind = rng.next_u32() % 6;
+        const float magnitude = rng.uniform();
+        out[j] = kind == 0 ? 0.0f : kind == 1 ? -0.0f : kind == 2 ? kNaN : kind == 3 ? -1.0f - magnitude : magnitude;
+        if (out[j] >= 0.0f) expected.push_back(static_cast<std::uint32_t>(j));
+      }
+      hit.assign(m + 16, ~0u);
+      const std::size_t k = OctreeSplatStore::compact_accepted(out.data(), m, hit.data());
+      ASSERT_EQ(k, expected.size()) << "m " << m;
+      EXPECT_TRUE(std::equal(expected.begin(), expected.end(), hit.begin())) << "m " << m;
+    }
+  }
 }
 
 TEST(OctreeHardCases, QueryOutsideTheRootCubeIsBlack) {

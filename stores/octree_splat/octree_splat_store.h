@@ -153,6 +153,9 @@ class OctreeSplatStore {
   // Photons that reached no voxel (no surface of matching orientation in the filter): their
   // power is lost. Many suggest single-sided geometry lit from behind; try two_sided.
   std::size_t lost_photons() const { return lost_; }
+  // The indices j < m with out[j] >= 0, in order, into hit (room for m + 16): the splat's
+  // branch-free compaction (vector forms per ISA, splat_pass.cpp); public for its test.
+  static std::size_t compact_accepted(const float* out, std::size_t m, std::uint32_t* hit);
 
  private:
   struct Voxel {
@@ -192,7 +195,6 @@ class OctreeSplatStore {
                             std::size_t k) const;
   std::size_t splat_region(const SplatPhoton* photons, const std::uint32_t* members, std::size_t count, std::size_t r,
                            int level, int group, SplatCandidates& cand, std::uint8_t* reached);
-  static std::size_t compact_accepted(const float* out, std::size_t m, std::uint32_t* hit);
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
                         const SplatKernel& kernel, SplatCandidates& c);
   // lookup = filtered (filtered_lookup.cpp): the brick map's trilinear lookup on the surface.

@@ -5,9 +5,10 @@
 // asked). Each voxel receives its photons in photon order: sums bit-identical for any thread
 // count. Cost per photon: a scan of about (2^g + 2h)^2 candidates plus its share of the list.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
-#if defined(__AVX512F__)
+#if defined(__AVX2__)
 #include <immintrin.h>
 #endif
 
@@ -151,9 +152,26 @@ std::size_t OctreeSplatStore::drop_occluded(const SplatPhoton& p, const std::uin
   return kept;
 }
 
+#if defined(__AVX2__) && !defined(__AVX512F__)
+namespace {
+// For each 8-bit mask, the positions of its set bits in order, one per byte: AVX2 has no
+// compress, so a table lookup and a widening stand in for it.
+constexpr std::array<std::uint64_t, 256> kSetBitPositions = [] {
+  std::array<std::uint64_t, 256> t{};
+  for (unsigned mask = 0; mask < 256; ++mask) {
+    int out = 0;
+    for (unsigned bit = 0; bit < 8; ++bit)
+      if (mask >> bit & 1u) t[mask] |= static_cast<std::uint64_t>(bit) << (8 * out++);
+  }
+  return t;
+}();
+}  // namespace
+#endif
+
 // The indices j < m with out[j] >= 0, in order, into hit (room for m + 16). With AVX-512, 16
 // at a time by a register compress (the scalar loop was a fifth of splat_one); the memory form
-// of the compress is microcoded on AMD and not used.
+// of the compress is microcoded on AMD and not used. With AVX2, 8 at a time by a table of the
+// 256 masks' set-bit positions.
 std::size_t OctreeSplatStore::compact_accepted(const float* out, std::size_t m, std::uint32_t* hit) {
   std::size_t k = 0, j = 0;
 #if defined(__AVX512F__)
@@ -163,6 +181,15 @@ std::size_t OctreeSplatStore::compact_accepted(const float* out, std::size_t m, 
     _mm512_storeu_si512(hit + k, _mm512_maskz_compress_epi32(keep, index));
     k += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
     index = _mm512_add_epi32(index, _mm512_set1_epi32(16));
+  }
+#elif defined(__AVX2__)
+  for (; j + 8 <= m; j += 8) {
+    const unsigned keep = static_cast<unsigned>(
+        _mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(out + j), _mm256_setzero_ps(), _CMP_GE_OQ)));
+    const __m256i positions = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(kSetBitPositions[keep])));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hit + k),
+                        _mm256_add_epi32(positions, _mm256_set1_epi32(static_cast<int>(j))));
+    k += static_cast<std::size_t>(std::popcount(keep));
   }
 #endif
   for (; j < m; ++j) {
