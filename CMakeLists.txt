@@ -4,8 +4,6 @@ project(octgi LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-# ISO mode: -ffp-contract=off, so the same expression rounds the same in every inlining
-# context (photon paths traced by two instantiations stay bit-identical).
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -22,6 +20,11 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # sqrt as one instruction, with no errno branch beside it, so loops holding one vectorize (the
 # gatherer's block of primary-ray directions). No value changes: sqrt is IEEE either way.
 add_compile_options(-fno-math-errno)
+# No fused multiply-adds the source does not write: the same expression then rounds the same in
+# every inlining context and on every ISA (photon paths traced by two instantiations, a ray
+# packet's lanes against the single ray, a -march=native build against a generic one). g++'s
+# default for C++ is -ffp-contract=fast even with -std=c++20 (ISO mode turns it off for C only).
+add_compile_options(-ffp-contract=off)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)  # GCC 12's false positives in std::string inlining
   # The packet vectors (16 floats) are passed between inline functions of one build; GCC's note

@@ -1,8 +1,8 @@
 // Ray packets through the kd-tree: up to kRayLanes rays that share an origin (a pinhole
-// camera's primary rays of a 4x4 pixel block, or of its halves or quarters where the vector
-// registers are narrower: ray_packet.h) descend together, so a node is fetched and its split
-// distances computed once for all of them in vector registers (Wald, Slusallek, Benthin and
-// Wagner 2001, "Interactive rendering with coherent ray tracing", section 4.2).
+// camera's primary rays of a 4x4 pixel block, or of its rows with SSE alone: ray_packet.h)
+// descend together, so a node is fetched and its split distances computed once for all of them
+// in vector registers (Wald, Slusallek, Benthin and Wagner 2001, "Interactive rendering with
+// coherent ray tracing", section 4.2).
 // Each ray takes exactly its single-ray path (KdTree::traverse): at an inner node a lane goes
 // to the near child, the far child or both by traverse's own three tests, and the packet visits
 // a child if any lane does, the lanes that do not being masked out; a lane stops where its
@@ -46,16 +46,16 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
   const rfloat* O = lanes_in.o;
   const rfloat* D = lanes_in.d;
   const rfloat INV[3] = {load(inv[0]), load(inv[1]), load(inv[2])};
-  HitLanes hit{load(hit_t), rfloat{}, rfloat{}, (rint){} + static_cast<std::int32_t>(kNoPrim)};
+  HitLanes hit{load(hit_t), rfloat{}, rfloat{}, broadcast_int(static_cast<std::int32_t>(kNoPrim))};
   // traverse's clip to the scene box for all lanes at once (the same operations lane by lane).
   rfloat t0 = lanes_in.tmin, t1 = hit.t;
   rint inside = lanes(live);
   for (int a = 0; a < 3; ++a) {
     const rfloat tn = (bounds_.lo[a] - O[a]) * INV[a], tf = (bounds_.hi[a] - O[a]) * INV[a];
     const rint swap = tn > tf;
-    const rfloat near = swap ? tf : tn, far = (swap ? tn : tf) * (1.0f + 4.0f * std::numeric_limits<float>::epsilon());
-    t0 = near > t0 ? near : t0;
-    t1 = far < t1 ? far : t1;
+    const rfloat near = select(swap, tf, tn), far = select(swap, tn, tf) * (1.0f + 4.0f * std::numeric_limits<float>::epsilon());
+    t0 = select(near > t0, near, t0);
+    t1 = select(far < t1, far, t1);
     inside &= ~(t0 > t1);
   }
   live = bits(inside);
@@ -79,7 +79,7 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
       const KdNode& node = nodes_[index];
       if (!node.leaf()) {
         const int a = node.axis();
-        const rfloat split = node.split - rfloat{};
+        const rfloat split = broadcast(node.split);
         const rfloat t_plane = (split - O[a]) * INV[a];
         const unsigned below = active & bits((O[a] < split) | ((O[a] == split) & (D[a] <= 0.0f)));
         if (below != 0 && below != active) {  // lanes of the other order go alone
@@ -100,8 +100,8 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
         } else if (go_near == 0) {
           index = second;
         } else {
-          stack[sp++] = Todo{both ? t_plane : t0, t1, second, go_far};
-          t1 = both ? t_plane : t1;
+          stack[sp++] = Todo{select(both, t_plane, t0), t1, second, go_far};
+          t1 = select(both, t_plane, t1);
           index = first;
           active = go_near;
         }
@@ -122,7 +122,8 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
           const float ol[3] = {o[0][l], o[1][l], o[2][l]}, dl[3] = {d[0][l], d[1][l], d[2][l]};
           Hit h{hit.t[l], static_cast<std::uint32_t>(hit.prim[l]), hit.u[l], hit.v[l]};
           for (std::uint32_t i = 0; i < count; ++i) Test::intersect(rec[i], ol, dl, tmin[l], h);
-          hit.t[l] = h.t, hit.u[l] = h.u, hit.v[l] = h.v, hit.prim[l] = static_cast<std::int32_t>(h.prim);
+          set_lane(hit.t, l, h.t), set_lane(hit.u, l, h.u), set_lane(hit.v, l, h.v);
+          set_lane(hit.prim, l, static_cast<std::int32_t>(h.prim));
         }
       }
     }

@@ -84,7 +84,7 @@ class PacketFrustum {
                       (rays.o[2] == broadcast(rays.o[2][first]));
     if (bits(same & in) != live) return false;
     const rfloat zero = broadcast(0.0f);
-    vec3 a(sum(in ? rays.d[0] : zero), sum(in ? rays.d[1] : zero), sum(in ? rays.d[2] : zero));
+    vec3 a(sum(select(in, rays.d[0], zero)), sum(select(in, rays.d[1], zero)), sum(select(in, rays.d[2], zero)));
     if (!(glm::dot(a, a) > 0.0f) || !std::isfinite(glm::dot(a, a))) return false;
     a = glm::normalize(a);
     const vec3 u = glm::normalize(glm::cross(a, std::abs(a.x) < 0.5f ? vec3(1, 0, 0) : vec3(0, 1, 0))), v = glm::cross(a, u);
@@ -92,8 +92,9 @@ class PacketFrustum {
     const rfloat s = dot(a), len2 = (rays.d[0] * rays.d[0] + rays.d[1] * rays.d[1]) + rays.d[2] * rays.d[2];
     if ((bits(in & (s > 0.0f) & (4.0f * s * s > len2)) != live)) return false;  // within 60 degrees of a
     const rfloat pu = dot(u) / s, pv = dot(v) / s;
-    const float u_lo = least(in ? pu : broadcast(kInf)), u_hi = -least(in ? -pu : broadcast(kInf));
-    const float v_lo = least(in ? pv : broadcast(kInf)), v_hi = -least(in ? -pv : broadcast(kInf));
+    const rfloat inf = broadcast(kInf);
+    const float u_lo = least(select(in, pu, inf)), u_hi = -least(select(in, -pu, inf));
+    const float v_lo = least(select(in, pv, inf)), v_hi = -least(select(in, -pv, inf));
     // Inward normals: (u_hi a - u) . D = s (u_hi - pu) >= 0, and so on.
     const vec3 normal[4] = {glm::normalize(u_hi * a - u), glm::normalize(u - u_lo * a), glm::normalize(v_hi * a - v),
                             glm::normalize(v - v_lo * a)};

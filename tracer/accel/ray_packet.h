@@ -1,14 +1,13 @@
-// Ray packets: the rays of one vector, kRayLanes of them in structure-of-arrays vectors (GCC
-// vector extensions, as in triangle_packets.h), and their running closest hits, for tests of
-// one triangle against all of them (WaldPacketTest::intersect_rays) and the kd-tree's packet
-// traversal (kdtree_packets.h).
-// kRayLanes is the target's float register width, not the caller's packet: GCC lowers a
-// comparison or a select of a vector wider than the target's registers lane by lane, through
-// the stack (scalar compares, then partial stores read back whole, which stall store
-// forwarding). With 16 lanes on AVX2 (Zen 3) the packet traversal traced 1.96 Mrays/s against
-// the single-ray traversal's 6.77 (bench_tracers primary_packet, 1 thread). A caller's packet
-// of kRayPacket rays (the gatherer's 4x4 pixel block) is traced as kRayPacket / kRayLanes
-// vector packets.
+// Ray packets: kRayLanes rays in structure-of-arrays vectors (GCC vector extensions, as in
+// triangle_packets.h) and their running closest hits, for tests of one triangle against all of
+// them (WaldPacketTest::intersect_rays) and the kd-tree's packet traversal (kdtree_packets.h).
+// A vector no wider than the target's registers: GCC lowers a comparison or a select of a
+// vector wider than its registers lane by lane, through the stack (scalar compares, then
+// partial stores read back whole, which stall store forwarding): a 16-lane vector on AVX2
+// (Zen 3) made the packet traversal trace 1.96 Mrays/s against the single ray's 6.77. So with
+// AVX-512 a packet is one 16-lane register per field; with AVX2 two 8-lane halves, a small
+// struct whose operators work half by half (and select() for a vector's `m ? a : b`); with SSE
+// alone (or AVX without AVX2) one 4-lane register, and the caller's 16 rays are cut into 4 such packets.
 #pragma once
 #include <cstdint>
 #include <cstring>
@@ -18,11 +17,9 @@
 
 namespace octgi {
 
-inline constexpr int kRayPacket = 16;
-#if defined(__AVX512F__)
-inline constexpr int kRayLanes = 16;  // one zmm register per field
-#elif defined(__AVX__)
-inline constexpr int kRayLanes = 8;   // one ymm
+inline constexpr int kRayPacket = 16;  // rays of a caller's packet (the gatherer's 4x4 block)
+#if defined(__AVX2__)
+inline constexpr int kRayLanes = 16;  // AVX-512: one zmm a field; AVX2: two ymm halves
 #else
 inline constexpr int kRayLanes = 4;   // one xmm (or the scalar fallback's four)
 #endif
@@ -30,15 +27,92 @@ static_assert(kRayPacket % kRayLanes == 0);
 
 namespace raypacket {
 
+#if defined(__AVX2__) && !defined(__AVX512F__)
+typedef float half_float __attribute__((vector_size(32)));
+typedef std::int32_t half_int __attribute__((vector_size(32)));
+
+struct rint {
+  half_int lo, hi;
+  std::int32_t operator[](int l) const { return l < 8 ? lo[l] : hi[l - 8]; }
+};
+struct rfloat {
+  half_float lo, hi;
+  float operator[](int l) const { return l < 8 ? lo[l] : hi[l - 8]; }
+};
+
+#define OCTGI_HALVES(R, A, B, op, a_lo, a_hi, b_lo, b_hi) \
+  inline R operator op(A a, B b) { return R{a_lo op b_lo, a_hi op b_hi}; }
+#define OCTGI_FLOAT_OP(R, op)                                       \
+  OCTGI_HALVES(R, rfloat, rfloat, op, a.lo, a.hi, b.lo, b.hi)       \
+  OCTGI_HALVES(R, rfloat, float, op, a.lo, a.hi, b, b)              \
+  OCTGI_HALVES(R, float, rfloat, op, a, a, b.lo, b.hi)
+OCTGI_FLOAT_OP(rfloat, +)
+OCTGI_FLOAT_OP(rfloat, -)
+OCTGI_FLOAT_OP(rfloat, *)
+OCTGI_FLOAT_OP(rfloat, /)
+OCTGI_FLOAT_OP(rint, <)
+OCTGI_FLOAT_OP(rint, >)
+OCTGI_FLOAT_OP(rint, <=)
+OCTGI_FLOAT_OP(rint, >=)
+OCTGI_FLOAT_OP(rint, ==)
+OCTGI_HALVES(rint, rint, rint, &, a.lo, a.hi, b.lo, b.hi)
+OCTGI_HALVES(rint, rint, rint, |, a.lo, a.hi, b.lo, b.hi)
+OCTGI_HALVES(rint, rint, std::int32_t, &, a.lo, a.hi, b, b)
+OCTGI_HALVES(rint, rint, std::int32_t, ^, a.lo, a.hi, b, b)
+OCTGI_HALVES(rint, rint, std::int32_t, !=, a.lo, a.hi, b, b)
+#undef OCTGI_FLOAT_OP
+#undef OCTGI_HALVES
+inline rfloat operator-(rfloat a) { return rfloat{-a.lo, -a.hi}; }
+inline rint operator~(rint a) { return rint{~a.lo, ~a.hi}; }
+inline rint& operator&=(rint& a, rint b) { return a = a & b; }
+inline rint& operator|=(rint& a, rint b) { return a = a | b; }
+
+// m ? a : b lane by lane (m all ones or all zeros per lane).
+inline rfloat select(rint m, rfloat a, rfloat b) { return rfloat{m.lo ? a.lo : b.lo, m.hi ? a.hi : b.hi}; }
+inline rint select(rint m, rint a, rint b) { return rint{m.lo ? a.lo : b.lo, m.hi ? a.hi : b.hi}; }
+inline void set_lane(rfloat& v, int l, float x) {
+  if (l < 8) v.lo[l] = x;
+  else v.hi[l - 8] = x;
+}
+inline void set_lane(rint& v, int l, std::int32_t x) {
+  if (l < 8) v.lo[l] = x;
+  else v.hi[l - 8] = x;
+}
+inline rfloat broadcast(float x) { return rfloat{x - half_float{}, x - half_float{}}; }  // x - (+0) is x, -0 included
+inline rint broadcast_int(std::int32_t x) { return rint{half_int{} + x, half_int{} + x}; }
+// Sign-bit arithmetic, as packet::abs, sign_bits and flip (triangle_packets.h) do for vectors.
+inline rfloat abs(rfloat x) {
+  return rfloat{(half_float)((half_int)x.lo & 0x7fffffff), (half_float)((half_int)x.hi & 0x7fffffff)};
+}
+inline rint sign_bits(rfloat x) {
+  const std::int32_t sign = static_cast<std::int32_t>(0x80000000u);
+  return rint{(half_int)x.lo & sign, (half_int)x.hi & sign};
+}
+inline rfloat flip(rfloat x, rint sign) { return rfloat{(half_float)((half_int)x.lo ^ sign.lo), (half_float)((half_int)x.hi ^ sign.hi)}; }
+
+inline unsigned bits(rint m) {  // bit l set where lane l of the comparison mask m is true
+  return static_cast<unsigned>(_mm256_movemask_ps((__m256)m.lo)) | static_cast<unsigned>(_mm256_movemask_ps((__m256)m.hi)) << 8;
+}
+inline rint lanes(unsigned b) {  // all ones in the lanes whose bit is set in b
+  const half_int bit = {1, 2, 4, 8, 16, 32, 64, 128};
+  const std::int32_t low = static_cast<std::int32_t>(b & 0xffu), high = static_cast<std::int32_t>((b >> 8) & 0xffu);
+  return rint{(bit & low) != 0, (bit & high) != 0};
+}
+#else
 typedef float rfloat __attribute__((vector_size(4 * kRayLanes)));
 typedef std::int32_t rint __attribute__((vector_size(4 * kRayLanes)));
+
+inline rfloat select(rint m, rfloat a, rfloat b) { return m ? a : b; }
+inline rint select(rint m, rint a, rint b) { return m ? a : b; }
+inline void set_lane(rfloat& v, int l, float x) { v[l] = x; }
+inline void set_lane(rint& v, int l, std::int32_t x) { v[l] = x; }
+inline rfloat broadcast(float x) { return x - rfloat{}; }  // x - (+0) is x, -0 included
+inline rint broadcast_int(std::int32_t x) { return rint{} + x; }
 
 // Bit l set where lane l of the comparison mask m is true (all ones).
 inline unsigned bits(rint m) {
 #if defined(__AVX512F__)
   return static_cast<unsigned>(_mm512_cmplt_epi32_mask((__m512i)m, _mm512_setzero_si512()));
-#elif defined(__AVX__)
-  return static_cast<unsigned>(_mm256_movemask_ps((__m256)m));
 #elif defined(__SSE__)
   return static_cast<unsigned>(_mm_movemask_ps((__m128)m));
 #else
@@ -54,8 +128,7 @@ inline rint lanes(unsigned b) {
   for (int l = 0; l < kRayLanes; ++l) bit[l] = static_cast<std::int32_t>(1u << l);
   return (bit & static_cast<std::int32_t>(b)) != 0;
 }
-
-inline rfloat broadcast(float x) { return x - rfloat{}; }  // x - (+0) is x, -0 included
+#endif
 
 inline rfloat load(const float* p) {
   rfloat v;

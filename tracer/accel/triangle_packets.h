@@ -175,7 +175,7 @@ struct WaldPacketTest {
     using namespace raypacket;
     const rfloat inf = broadcast(kInf);
     rfloat best = inf, best_t = inf, best_u = inf, best_v = inf, best_inv = inf;
-    rint best_prim = (rint){} + static_cast<std::int32_t>(kNoPrim), taken = (rint){};
+    rint best_prim = broadcast_int(static_cast<std::int32_t>(kNoPrim)), taken = rint{};
     for (unsigned left = triangles; left != 0; left &= left - 1) {
       const int j = __builtin_ctz(left);
       const int k = std::signbit(r.slack_u[j]) ? 0 : (std::signbit(r.slack_v[j]) ? 1 : 2);  // as k0, k1 above
@@ -194,25 +194,25 @@ struct WaldPacketTest {
       const rfloat gamma = hu * broadcast(r.c_nu[j]) + hv * broadcast(r.c_nv[j]);
       const rfloat slack =
           scale * (kEdgeSlack + (abs(du * broadcast(r.slack_u[j])) + abs(dv * broadcast(r.slack_v[j]))));
-      const rfloat least = beta < gamma ? beta : gamma;
+      const rfloat least = select(beta < gamma, beta, gamma);
       const rint accept = active & (t_scaled < hit.t * scale) & (t_scaled > ray.tmin * scale) & (least >= -slack) &
                           (beta + gamma <= scale + slack);
       if (bits(accept) == 0) continue;
       const rfloat inv = 1.0f / scale;
       const rfloat t = t_scaled * inv;
       const rint take = accept & ((t < best) | ~taken);
-      best = take ? t : best;
-      best_t = take ? t_scaled : best_t;
-      best_u = take ? beta : best_u;
-      best_v = take ? gamma : best_v;
-      best_inv = take ? inv : best_inv;
-      best_prim = take ? (rint){} + static_cast<std::int32_t>(r.prim[j]) : best_prim;
+      best = select(take, t, best);
+      best_t = select(take, t_scaled, best_t);
+      best_u = select(take, beta, best_u);
+      best_v = select(take, gamma, best_v);
+      best_inv = select(take, inv, best_inv);
+      best_prim = select(take, broadcast_int(static_cast<std::int32_t>(r.prim[j])), best_prim);
       taken |= take;
     }
-    hit.t = taken ? best_t * best_inv : hit.t;
-    hit.u = taken ? best_u * best_inv : hit.u;
-    hit.v = taken ? best_v * best_inv : hit.v;
-    hit.prim = taken ? best_prim : hit.prim;
+    hit.t = select(taken, best_t * best_inv, hit.t);
+    hit.u = select(taken, best_u * best_inv, hit.u);
+    hit.v = select(taken, best_v * best_inv, hit.v);
+    hit.prim = select(taken, best_prim, hit.prim);
   }
 };
 
