@@ -51,10 +51,21 @@ const std::vector<std::string> kColumns = {
     // the reference, the image, store counters
     "reference", "reference_key", "reference_noise", "quick", "image", "detail"};
 
+// Host, cores and the build's vector ISA: the same commit's speed differs between an AVX-512
+// and an AVX2 machine of the same kind (the packet tracer's and the splat's vector paths).
 std::string machine_name() {
   utsname u{};
   uname(&u);
-  return std::string(u.nodename) + "/" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + "cpu";
+#if defined(__AVX512F__)
+  const char* isa = "avx512";
+#elif defined(__AVX2__)
+  const char* isa = "avx2";
+#elif defined(__SSE2__)
+  const char* isa = "sse2";
+#else
+  const char* isa = "scalar";
+#endif
+  return std::string(u.nodename) + "/" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + "cpu/" + isa;
 }
 
 Image downscale(const Image& img, int f) {
