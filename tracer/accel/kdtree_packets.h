@@ -14,9 +14,9 @@
 // order must be the packet's common one: a lane whose order differs (its origin on the split
 // plane, or rays of different origins) leaves the packet and is traced alone at the end.
 // Cost per packet: one node visit per node any lane visits (about 30 vector operations) plus
-// the leaf tests; for coherent rays the node visits are shared by all its rays. A primary ray meets
-// about 100 leaf triangles (the SAH's leaves hold 16-20, priced as one packet test for a single
-// ray), 75% of its time before the frustum cull, which keeps about a fifth of them
+// the leaf tests; for coherent rays the node visits are shared by all its rays. A primary ray
+// meets about 100 leaf triangles (the SAH's leaves hold 16-20, priced as one packet test for a
+// single ray), 75% of its time before the frustum cull, which keeps about a fifth of them
 // (bench_tracers' primary_packet row).
 #pragma once
 #include "tracer/accel/kdtree.h"
@@ -26,7 +26,8 @@ namespace octgi {
 
 template <class Test>
 void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
-  for (int first = 0; first < n; first += kRayLanes) intersect_lanes(rays + first, hits + first, std::min(kRayLanes, n - first));
+  for (int first = 0; first < n; first += kRayLanes)
+    intersect_lanes(rays + first, hits + first, std::min(kRayLanes, n - first));
 }
 
 template <class Test>

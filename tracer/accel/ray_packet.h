@@ -7,7 +7,8 @@
 // (Zen 3) made the packet traversal trace 1.96 Mrays/s against the single ray's 6.77. So with
 // AVX-512 a packet is one 16-lane register per field; with AVX2 two 8-lane halves, a small
 // struct whose operators work half by half (and select() for a vector's `m ? a : b`); with SSE
-// alone (or AVX without AVX2) one 4-lane register, and the caller's 16 rays are cut into 4 such packets.
+// alone (or AVX without AVX2) one 4-lane register, and the caller's 16 rays are cut into 4
+// such packets.
 #pragma once
 #include <cstdint>
 #include <cstring>
@@ -24,6 +25,17 @@ inline constexpr int kRayLanes = 16;  // AVX-512: one zmm a field; AVX2: two ymm
 inline constexpr int kRayLanes = 4;   // one xmm (or the scalar fallback's four)
 #endif
 static_assert(kRayPacket % kRayLanes == 0);
+
+namespace packet {
+// Sign-bit arithmetic for any GCC float vector (triangle packets, ray packets and their halves);
+// the int vector of the same width is the type of a comparison, x < x.
+template <class F>
+inline F abs(F x) { return (F)((decltype(x < x))x & 0x7fffffff); }
+template <class F>
+inline auto sign_bits(F x) { return (decltype(x < x))x & static_cast<std::int32_t>(0x80000000u); }
+template <class F, class I>
+inline F flip(F x, I sign) { return (F)((I)x ^ sign); }
+}  // namespace packet
 
 namespace raypacket {
 
@@ -80,15 +92,10 @@ inline void set_lane(rint& v, int l, std::int32_t x) {
 }
 inline rfloat broadcast(float x) { return rfloat{x - half_float{}, x - half_float{}}; }  // x - (+0) is x, -0 included
 inline rint broadcast_int(std::int32_t x) { return rint{half_int{} + x, half_int{} + x}; }
-// Sign-bit arithmetic, as packet::abs, sign_bits and flip (triangle_packets.h) do for vectors.
-inline rfloat abs(rfloat x) {
-  return rfloat{(half_float)((half_int)x.lo & 0x7fffffff), (half_float)((half_int)x.hi & 0x7fffffff)};
-}
-inline rint sign_bits(rfloat x) {
-  const std::int32_t sign = static_cast<std::int32_t>(0x80000000u);
-  return rint{(half_int)x.lo & sign, (half_int)x.hi & sign};
-}
-inline rfloat flip(rfloat x, rint sign) { return rfloat{(half_float)((half_int)x.lo ^ sign.lo), (half_float)((half_int)x.hi ^ sign.hi)}; }
+// The packet:: sign-bit arithmetic, half by half.
+inline rfloat abs(rfloat x) { return rfloat{packet::abs(x.lo), packet::abs(x.hi)}; }
+inline rint sign_bits(rfloat x) { return rint{packet::sign_bits(x.lo), packet::sign_bits(x.hi)}; }
+inline rfloat flip(rfloat x, rint sign) { return rfloat{packet::flip(x.lo, sign.lo), packet::flip(x.hi, sign.hi)}; }
 
 inline unsigned bits(rint m) {  // bit l set where lane l of the comparison mask m is true
   return static_cast<unsigned>(_mm256_movemask_ps((__m256)m.lo)) | static_cast<unsigned>(_mm256_movemask_ps((__m256)m.hi)) << 8;

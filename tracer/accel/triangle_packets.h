@@ -49,14 +49,7 @@ inline vfloat splat(float x) {  // a broadcast of lane 0 (0 + x would cost an ad
   const vfloat v = {x};
   return broadcast_lane0(v, std::make_index_sequence<kPacketLanes>{});
 }
-// Sign-bit arithmetic for any float vector width (triangle packets and ray packets alike); the
-// int vector of the same width is the type of a comparison, x < x.
-template <class F>
-inline F abs(F x) { return (F)((decltype(x < x))x & 0x7fffffff); }
-template <class F>
-inline auto sign_bits(F x) { return (decltype(x < x))x & static_cast<std::int32_t>(0x80000000u); }
-template <class F, class I>
-inline F flip(F x, I sign) { return (F)((I)x ^ sign); }
+// abs, sign_bits and flip: ray_packet.h, shared with the ray packets.
 // Horizontal reductions by log2(lanes) butterfly shuffles with compile-time lane indices.
 template <std::size_t... I>
 constexpr vint lane_bits(std::index_sequence<I...>) { return vint{static_cast<std::int32_t>(1u << I)...}; }
