@@ -40,7 +40,8 @@
 // (stores/common/leaf_answers.h): the whole query is one cache-line read, four normal tests at
 // once on half-precision normals and one half-to-float conversion; answers as the descent's to
 // half precision.
-// Cost: splat O(voxels near the filter) per photon plus one octree walk per photon group, query
+// Cost: splat O(voxels near the filter) per photon plus one listing by rows per photon group
+// and one walk of each region per pass (region_rows.h), query
 // one table read + D - T block reads (hash: one slot read; packed: one line read and no voxel
 // read); memory 24 B per voxel + 4 B per node (+ 32-64 B per leaf with the hash, per voxel packed).
 #pragma once

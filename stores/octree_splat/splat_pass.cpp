@@ -2,8 +2,10 @@
 // regions their filter boxes touch, regions splatted in parallel, and within a region photon
 // groups that share one candidate-voxel list, each photon scanning it with vector loops (the
 // paper's 3.3 filter volume, facing test and kernel, plus crease and occlusion tests where
-// asked). Each voxel receives its photons in photon order: sums bit-identical for any thread
-// count. Cost per photon: a scan of about (2^g + 2h)^2 candidates plus its share of the list.
+// asked). A group lists its candidates as row slices of the region's voxels (RegionRows, built
+// once per region and pass), not by an octree walk per group. Each voxel receives its photons in
+// photon order: sums bit-identical for any thread count. Cost per photon: a scan of about
+// (2^g + 2h)^2 candidates plus its share of the list.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -14,6 +16,7 @@
 
 #include "stores/common/region_lists.h"
 #include "stores/octree_splat/octree_splat_store.h"
+#include "stores/octree_splat/region_rows.h"
 #include "tracer/core/parallel.h"
 
 namespace octgi {
@@ -51,16 +54,34 @@ struct OctreeSplatStore::SplatCandidates {
     cx[n] = c[0], cy[n] = c[1], cz[n] = c[2], voxel[n] = v;
     ++n;
   }
+  // Voxels [b, e) of a region's rows, block-copied array by array.
+  void append(const RegionRows& rows, std::uint32_t b, std::uint32_t e) {
+    reserve_more(e - b);
+    std::copy(rows.px.begin() + b, rows.px.begin() + e, px.begin() + n);
+    std::copy(rows.py.begin() + b, rows.py.begin() + e, py.begin() + n);
+    std::copy(rows.pz.begin() + b, rows.pz.begin() + e, pz.begin() + n);
+    std::copy(rows.nx.begin() + b, rows.nx.begin() + e, nx.begin() + n);
+    std::copy(rows.ny.begin() + b, rows.ny.begin() + e, ny.begin() + n);
+    std::copy(rows.nz.begin() + b, rows.nz.begin() + e, nz.begin() + n);
+    std::copy(rows.cx.begin() + b, rows.cx.begin() + e, cx.begin() + n);
+    std::copy(rows.cy.begin() + b, rows.cy.begin() + e, cy.begin() + n);
+    std::copy(rows.cz.begin() + b, rows.cz.begin() + e, cz.begin() + n);
+    std::copy(rows.voxel.begin() + b, rows.voxel.begin() + e, voxel.begin() + n);
+    n += e - b;
+  }
+  RegionRows rows;  // the current region's voxels by rows (regions at most RegionRows::kMaxSide wide)
 };
 
 // Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
-// the same cell 2^g leaves wide. One octree enumeration then serves the whole group instead of
+// the same cell 2^g leaves wide. One candidate listing then serves the whole group instead of
 // one per photon; each photon scans the list with plain array loops. The g chosen minimizes the
 // expected work per photon: a scan of about (2^g + 2h)^2 candidates (h in leaves, per surface
 // the group cell crosses), plus its share of building that list, which costs kListCost scans
 // per candidate and is shared by the group's rho 4^g photons (rho: this batch's photons per
 // surface leaf). kListCost = 10 was measured (cornell_bunnies, depths 7-10, default and 8 mm
-// filters: the model's g was the fastest of the g tried).
+// filters: the model's g was the fastest of the g tried) when each group walked the octree;
+// with the listing by rows, Figure 1's packed pass gave g = 1, 2 and 3 the same time within
+// noise (splat medians 0.56-0.62 s, 4 interleaved rounds), so the model stays.
 int OctreeSplatStore::group_shift(std::size_t photons) const {
   constexpr double kListCost = 10.0;
   const double rho = static_cast<double>(photons) / static_cast<double>(std::max<std::size_t>(1, octree_.voxel_count()));
@@ -261,6 +282,8 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
   const vec3* points = center_points_.empty() ? octree_.surface_points().data() : center_points_.data();
   std::size_t splats = 0;
   SplatKernel kernel(h_);
+  const bool by_rows = (1u << rshift) <= RegionRows::kMaxSide;
+  if (by_rows) cand.rows.build(octree_, points, rlo, 1u << rshift);
   for (std::size_t g = 0; g < count;) {
     // The group: members whose photon lies in the same group cell as the first one's.
     std::uint32_t gcell[3] = {0, 0, 0};
@@ -293,7 +316,9 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
         for (std::uint32_t v = first; v < first + nv; ++v) cand.push(normals[v], points[v], v, c);
       });
     };
-    list(ulo, uhi, false);
+    if (!by_rows) list(ulo, uhi, false);
+    else if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
+      cand.rows.for_each_slice(ulo, uhi, [&](std::uint32_t b, std::uint32_t e) { cand.append(cand.rows, b, e); });
     cand.targets = cand.size();
     if (occlusion_eps_ > 0.0f) list(box_lo, box_hi, true);
     for (std::size_t i = 0; g < ge; ++g, ++i) {
@@ -318,8 +343,12 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
 // filter) chose level 2: 14% of its photons listed twice against level 3's 31%.
 int OctreeSplatStore::region_level(const SplatPhoton* photons, std::size_t n) const {
   const int threads = std::max(1, threads_);
-  if (threads == 1 || n == 0) return 0;  // one region: no lists, no duplicates
   const int depth = octree_.depth(), finest = std::min(depth, 5);
+  // Regions at most RegionRows::kMaxSide leaves wide list their candidates by rows: at depth 9
+  // or more the coarsest levels are left out (a 256-leaf region's border lists under 3% of its
+  // photons twice).
+  const int coarsest = std::clamp(depth - std::countr_zero(RegionRows::kMaxSide), 0, finest);
+  if (threads == 1 || n == 0) return coarsest;  // one region (or as few as the rows allow)
   const std::size_t bins = std::size_t{1} << (3 * finest);
   // Photons per region at the finest level, counted per thread (integers: any thread count sums
   // the same counts), then merged.
@@ -338,11 +367,15 @@ int OctreeSplatStore::region_level(const SplatPhoton* photons, std::size_t n) co
     for (std::size_t b = 0; b < c.size(); ++b) total[b] += c[b];
   double all = 0;
   for (std::uint64_t t : total) all += static_cast<double>(t);
-  if (all == 0) return 0;
+  if (all == 0) return coarsest;
   const double width = 2.0 * h_ / octree_.voxel_side(), p = threads;
-  int best = 0;
-  double best_cost = 1.0;  // level 0: the whole batch on one thread
-  for (int level = 1; level <= finest; ++level) {
+  int best = coarsest;
+  double best_cost = kInf;
+  for (int level = coarsest; level <= finest; ++level) {
+    if (level == 0) {  // the whole batch on one thread
+      best_cost = 1.0;
+      continue;
+    }
     const std::size_t run = std::size_t{1} << (3 * (finest - level));
     std::uint64_t largest = 0;
     for (std::size_t b = 0; b < bins; b += run) {
