@@ -13,10 +13,12 @@
 
 namespace octgi {
 
-inline void radix_sort_bits(big_vector<std::uint64_t>& keys, int lo_bit, int hi_bit) {
+// Keys: a big_vector or scratch_vector of std::uint64_t; the scratch array is of the same kind.
+template <class Keys>
+void radix_sort_bits(Keys& keys, int lo_bit, int hi_bit) {
   constexpr int kDigit = 11;
   constexpr std::size_t kBuckets = std::size_t{1} << kDigit;
-  big_vector<std::uint64_t> scratch(keys.size());
+  Keys scratch(keys.size());
   for (int shift = lo_bit; shift < hi_bit; shift += kDigit) {
     const int width = std::min(kDigit, hi_bit - shift);
     const std::uint64_t mask = (std::uint64_t{1} << width) - 1;

@@ -121,7 +121,7 @@ float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
 
 void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
   auto t0 = std::chrono::steady_clock::now();
-  big_vector<SplatPhoton>& sorted = splat_scratch_;
+  scratch_vector<SplatPhoton>& sorted = splat_scratch_;  // resized without a fill: the gather writes it all
   auto copy = [&](std::size_t to, std::size_t from) { sorted[to] = batch[from]; };
   if (params_.sort_photons) {
     sorted.resize(batch.size());
@@ -136,7 +136,7 @@ void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
       // The keys and the gather on all threads (each item on its own: the same result for any
       // thread count); on one thread they were a tenth of a 2-thread splat pass.
       constexpr std::size_t kChunk = std::size_t{1} << 14;
-      big_vector<std::uint64_t> keys(batch.size());
+      scratch_vector<std::uint64_t> keys(batch.size());  // written in full below: no zero fill
       parallel_for(batch.size(), threads_, kChunk, [&](std::size_t b, std::size_t e, int) {
         for (std::size_t i = b; i < e; ++i) keys[i] = code_of(batch[i]) << 32 | i;
       });
@@ -185,7 +185,7 @@ BuildStats OctreeSplatStore::finish() {
   packed_ready_ = packed_;
   const std::size_t accum_bytes = cells_.size() * sizeof(Cell) + center_points_.size() * sizeof(vec3);
   big_vector<vec3>().swap(center_points_);
-  big_vector<SplatPhoton>().swap(splat_scratch_);
+  scratch_vector<SplatPhoton>().swap(splat_scratch_);
   const double finish_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   BuildStats s;
   s.build_s = prepare_s_ + splat_s_ + finish_s;  // voxelize and set up, splat, convert

@@ -234,7 +234,7 @@ class OctreeSplatStore {
   bool finished_ = false;
   // Kernel distance targets when they are the cell centres (else the octree's surface points).
   big_vector<vec3> center_points_;
-  big_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
+  scratch_vector<SplatPhoton> splat_scratch_;  // a batch in splat order; reused across batches
   static constexpr std::size_t kStreamBatch = std::size_t{1} << 19;  // photons per splat pass when streaming
   // Photons not yet splatted, already in the splat's 40 bytes (filter = adaptive: all of them,
   // until the pilot count sets their h).

@@ -7,6 +7,8 @@
 
 #include <cstdlib>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace octgi {
@@ -48,5 +50,32 @@ struct HugePageAllocator {
 
 template <class T>
 using big_vector = std::vector<T, HugePageAllocator<T>>;
+
+// HugePageAllocator whose resize default-initializes (leaves trivial types unwritten), for
+// scratch buffers that are written in full right after by a parallel pass. On this kind of VM
+// the first touch of fresh memory costs about 1.4 ms per MiB on one thread (the host backs the
+// page then), 0.9 on two: a serial zero fill of a 21 MiB photon batch took 45 ms, more than the
+// sort that followed it.
+template <class T>
+struct UninitializedHugePageAllocator : HugePageAllocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitializedHugePageAllocator<U>;
+  };
+  UninitializedHugePageAllocator() = default;
+  template <class U>
+  UninitializedHugePageAllocator(const UninitializedHugePageAllocator<U>&) {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+template <class T>
+using scratch_vector = std::vector<T, UninitializedHugePageAllocator<T>>;
 
 }  // namespace octgi
