@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -49,9 +50,47 @@ struct Geometry {
   float cos45;       // the 45-degree clustering threshold
 };
 
-// Recursive SAT descent of one triangle from cell (x, y, z) at `level`. lo, hi: the leaf range
-// of the triangle's padded bounds; cells outside it are skipped without a test, and a leaf that
-// is the whole range holds the triangle without one.
+// The children of cell (x, y, z) at `level` that triangle t overlaps, tested 8 at once
+// (triangle_boxes_overlap: each child's answer is triangle_box_overlap's), then descended in
+// octant order: the pairs come out as a child-by-child recursion gives them.
+void voxelize_children(const Geometry& g, const Triangle& t, std::uint32_t tri, const std::uint32_t lo[3],
+                       const std::uint32_t hi[3], std::uint32_t x, std::uint32_t y, std::uint32_t z, int level,
+                       big_vector<Pair>& out) {
+  const int child_level = level + 1, s = g.depth - child_level;
+  unsigned in_range = 0;
+  alignas(32) float fx[8], fy[8], fz[8];
+  for (std::uint32_t o = 0; o < 8; ++o) {
+    const std::uint32_t cx = 2 * x + (o & 1u), cy = 2 * y + ((o >> 1) & 1u), cz = 2 * z + (o >> 2);
+    const bool inside = !(cx < lo[0] >> s || cx > hi[0] >> s || cy < lo[1] >> s || cy > hi[1] >> s ||
+                          cz < lo[2] >> s || cz > hi[2] >> s);
+    in_range |= static_cast<unsigned>(inside) << o;
+    fx[o] = static_cast<float>(cx), fy[o] = static_cast<float>(cy), fz[o] = static_cast<float>(cz);
+  }
+  if (in_range == 0) return;
+  unsigned overlap = in_range;
+  // A leaf that is the whole range holds the triangle without a test.
+  const bool whole = s == 0 && lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
+  if (!whole) {
+    const float cell = g.side / static_cast<float>(1u << child_level);
+    tribox::f8 cx, cy, cz;
+    std::memcpy(&cx, fx, sizeof cx), std::memcpy(&cy, fy, sizeof cy), std::memcpy(&cz, fz, sizeof cz);
+    // The scalar test's centre, g.origin + (cell coordinates + 0.5) * cell, lane by lane.
+    cx = g.origin.x + (cx + 0.5f) * cell, cy = g.origin.y + (cy + 0.5f) * cell, cz = g.origin.z + (cz + 0.5f) * cell;
+    // A hair larger than the cell, so geometry exactly on a cell face is in both neighbours.
+    const vec3 half(cell * (0.5f + 1e-5f));
+    overlap &= triangle_boxes_overlap(cx, cy, cz, half, t.v0, t.v1, t.v2);
+  }
+  for (; overlap != 0; overlap &= overlap - 1) {
+    const std::uint32_t o = static_cast<std::uint32_t>(__builtin_ctz(overlap));
+    const std::uint32_t cx = 2 * x + (o & 1u), cy = 2 * y + ((o >> 1) & 1u), cz = 2 * z + (o >> 2);
+    if (child_level == g.depth) out.push_back({VoxelOctree::morton(cx, cy, cz), tri});
+    else voxelize_children(g, t, tri, lo, hi, cx, cy, cz, child_level, out);
+  }
+}
+
+// SAT descent of one triangle from cell (x, y, z) at `level`. lo, hi: the leaf range of the
+// triangle's padded bounds; cells outside it are skipped without a test, and a leaf that is
+// the whole range holds the triangle without one.
 void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, const std::uint32_t lo[3],
                        const std::uint32_t hi[3], std::uint32_t x, std::uint32_t y, std::uint32_t z, int level,
                        big_vector<Pair>& out) {
@@ -61,7 +100,6 @@ void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, 
   if (!whole) {
     const float cell = g.side / static_cast<float>(1u << level);
     const vec3 center = g.origin + (vec3(x, y, z) + 0.5f) * cell;
-    // A hair larger than the cell, so geometry exactly on a cell face is in both neighbours.
     const vec3 half(cell * (0.5f + 1e-5f));
     if (!triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) return;
   }
@@ -69,8 +107,7 @@ void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, 
     out.push_back({VoxelOctree::morton(x, y, z), tri});
     return;
   }
-  for (std::uint32_t o = 0; o < 8; ++o)
-    voxelize_triangle(g, t, tri, lo, hi, 2 * x + (o & 1u), 2 * y + ((o >> 1) & 1u), 2 * z + (o >> 2), level + 1, out);
+  voxelize_children(g, t, tri, lo, hi, x, y, z, level, out);
 }
 
 struct CellVoxels {

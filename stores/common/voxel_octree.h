@@ -10,7 +10,8 @@
 // at depth D it encodes its voxels: ((first + 1) << 3) | (count - 1). Voxels of a cell are
 // contiguous and in leaf (Morton) order, so neighbouring leaves' voxels share cache lines.
 // Build: the cube is cut into 512 regions voxelized in parallel: per triangle a recursive SAT
-// descent from the smallest cell holding it, (cell, triangle) pairs sorted per region, then
+// descent from the smallest cell holding it (a cell's 8 children tested at once in vector lanes,
+// each lane the scalar test's answer), (cell, triangle) pairs sorted per region, then
 // clustered; regions concatenate in Morton order. O(pairs log pairs), deterministic for any
 // thread count. Query: one read of a dense table for the top T = clamp(D - 3, min(D, 5), 7)
 // levels (at most 8 MiB, 1 MiB at D = 9), then D - T block reads.
