@@ -16,16 +16,6 @@
 namespace octgi {
 namespace {
 
-std::uint64_t spread_bits(std::uint64_t x) {  // 21 bits -> every third bit
-  x &= 0x1fffff;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
-}
-
 std::uint32_t compact_bits(std::uint64_t x) {  // every third bit -> 21 bits (inverse of spread_bits)
   x &= 0x1249249249249249ull;
   x = (x | x >> 2) & 0x10c30c30c30c30c3ull;
@@ -254,10 +244,6 @@ void voxelize_region(const Scene& scene, const Geometry& g, bool two_sided, int 
 }
 
 }  // namespace
-
-std::uint64_t VoxelOctree::morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  return spread_bits(x) | (spread_bits(y) << 1) | (spread_bits(z) << 2);
-}
 
 VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& params) {
   if (params.depth < 1 || params.depth > kMaxDepth)

@@ -59,7 +59,19 @@ class VoxelOctree {
 
   // Morton code of integer cell coordinates (x in bit 0, y in bit 1, z in bit 2 of each triple);
   // the order of leaves in memory and of photons when splatting.
-  [[gnu::const]] static std::uint64_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z);
+  // Inline: the splat's sort and the voxelizer call it once per photon and per (cell, triangle).
+  static std::uint64_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    return spread_bits(x) | (spread_bits(y) << 1) | (spread_bits(z) << 2);
+  }
+  static std::uint64_t spread_bits(std::uint64_t x) {  // 21 bits -> every third bit
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+  }
 
   // Integer leaf coordinates of p; false outside the cube.
   bool cell_of(const vec3& p, std::uint32_t c[3]) const {
