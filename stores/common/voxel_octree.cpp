@@ -78,26 +78,20 @@ void voxelize_children(const Geometry& g, const Triangle& t, std::uint32_t tri, 
   }
 }
 
-// SAT descent of one triangle from cell (x, y, z) at `level`. lo, hi: the leaf range of the
-// triangle's padded bounds; cells outside it are skipped without a test, and a leaf that is
-// the whole range holds the triangle without one.
+// SAT descent of one triangle from cell (x, y, z) at `level`, the deepest cell holding lo..hi,
+// the leaf range of the triangle's padded bounds (so the cell is in range by construction).
+// When that cell is a leaf, the range is that one leaf and holds the triangle without a test.
 void voxelize_triangle(const Geometry& g, const Triangle& t, std::uint32_t tri, const std::uint32_t lo[3],
                        const std::uint32_t hi[3], std::uint32_t x, std::uint32_t y, std::uint32_t z, int level,
                        big_vector<Pair>& out) {
-  const int s = g.depth - level;
-  if (x < lo[0] >> s || x > hi[0] >> s || y < lo[1] >> s || y > hi[1] >> s || z < lo[2] >> s || z > hi[2] >> s) return;
-  const bool whole = s == 0 && lo[0] == hi[0] && lo[1] == hi[1] && lo[2] == hi[2];
-  if (!whole) {
-    const float cell = g.side / static_cast<float>(1u << level);
-    const vec3 center = g.origin + (vec3(x, y, z) + 0.5f) * cell;
-    const vec3 half(cell * (0.5f + 1e-5f));
-    if (!triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) return;
-  }
   if (level == g.depth) {
     out.push_back({VoxelOctree::morton(x, y, z), tri});
     return;
   }
-  voxelize_children(g, t, tri, lo, hi, x, y, z, level, out);
+  const float cell = g.side / static_cast<float>(1u << level);
+  const vec3 center = g.origin + (vec3(x, y, z) + 0.5f) * cell;
+  const vec3 half(cell * (0.5f + 1e-5f));
+  if (triangle_box_overlap(center, half, t.v0, t.v1, t.v2)) voxelize_children(g, t, tri, lo, hi, x, y, z, level, out);
 }
 
 struct CellVoxels {

@@ -57,16 +57,9 @@ struct OctreeSplatStore::SplatCandidates {
   // Voxels [b, e) of a region's rows, block-copied array by array.
   void append(const RegionRows& rows, std::uint32_t b, std::uint32_t e) {
     reserve_more(e - b);
-    std::copy(rows.px.begin() + b, rows.px.begin() + e, px.begin() + n);
-    std::copy(rows.py.begin() + b, rows.py.begin() + e, py.begin() + n);
-    std::copy(rows.pz.begin() + b, rows.pz.begin() + e, pz.begin() + n);
-    std::copy(rows.nx.begin() + b, rows.nx.begin() + e, nx.begin() + n);
-    std::copy(rows.ny.begin() + b, rows.ny.begin() + e, ny.begin() + n);
-    std::copy(rows.nz.begin() + b, rows.nz.begin() + e, nz.begin() + n);
-    std::copy(rows.cx.begin() + b, rows.cx.begin() + e, cx.begin() + n);
-    std::copy(rows.cy.begin() + b, rows.cy.begin() + e, cy.begin() + n);
-    std::copy(rows.cz.begin() + b, rows.cz.begin() + e, cz.begin() + n);
-    std::copy(rows.voxel.begin() + b, rows.voxel.begin() + e, voxel.begin() + n);
+    auto copy = [&](const auto& from, auto& to) { std::copy(from.begin() + b, from.begin() + e, to.begin() + n); };
+    copy(rows.px, px), copy(rows.py, py), copy(rows.pz, pz), copy(rows.nx, nx), copy(rows.ny, ny), copy(rows.nz, nz);
+    copy(rows.cx, cx), copy(rows.cy, cy), copy(rows.cz, cz), copy(rows.voxel, voxel);
     n += e - b;
   }
   RegionRows rows;  // the current region's voxels by rows (regions at most RegionRows::kMaxSide wide)
@@ -370,12 +363,8 @@ int OctreeSplatStore::region_level(const SplatPhoton* photons, std::size_t n) co
   if (all == 0) return coarsest;
   const double width = 2.0 * h_ / octree_.voxel_side(), p = threads;
   int best = coarsest;
-  double best_cost = kInf;
-  for (int level = coarsest; level <= finest; ++level) {
-    if (level == 0) {  // the whole batch on one thread
-      best_cost = 1.0;
-      continue;
-    }
+  double best_cost = coarsest == 0 ? 1.0 : kInf;  // level 0: the whole batch on one thread
+  for (int level = std::max(coarsest, 1); level <= finest; ++level) {
     const std::size_t run = std::size_t{1} << (3 * (finest - level));
     std::uint64_t largest = 0;
     for (std::size_t b = 0; b < bins; b += run) {
