@@ -33,20 +33,21 @@ void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
 template <class Test>
 void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
   using namespace raypacket;
-  alignas(64) float o[3][kRayLanes], d[3][kRayLanes], inv[3][kRayLanes], tmin[kRayLanes];
+  alignas(64) float o[3][kRayLanes], d[3][kRayLanes], tmin[kRayLanes];
   alignas(64) float hit_t[kRayLanes];
-  unsigned live = 0;
   for (int l = 0; l < kRayLanes; ++l) {
     // Unused lanes get a harmless ray and stay out of every mask.
     const Ray r = l < n ? rays[l] : Ray{vec3(0.0f), vec3(1.0f), 0.0f, 0.0f};
-    for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a], inv[a][l] = 1.0f / r.dir[a];
+    for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a];
     hit_t[l] = r.tmax, tmin[l] = r.tmin;
-    if (l < n) live |= 1u << l;
   }
+  unsigned live = n >= kRayLanes ? (1u << kRayLanes) - 1u : (1u << n) - 1u;
   const RayLanes lanes_in{{load(o[0]), load(o[1]), load(o[2])}, {load(d[0]), load(d[1]), load(d[2])}, load(tmin)};
   const rfloat* O = lanes_in.o;
   const rfloat* D = lanes_in.d;
-  const rfloat INV[3] = {load(inv[0]), load(inv[1]), load(inv[2])};
+  // Lane by lane the scalar 1 / d (IEEE division is correctly rounded either way), in six
+  // vector divisions instead of 48 scalar ones.
+  const rfloat INV[3] = {1.0f / D[0], 1.0f / D[1], 1.0f / D[2]};
   HitLanes hit{load(hit_t), rfloat{}, rfloat{}, broadcast_int(static_cast<std::int32_t>(kNoPrim))};
   // traverse's clip to the scene box for all lanes at once (the same operations lane by lane).
   rfloat t0 = lanes_in.tmin, t1 = hit.t;
@@ -135,14 +136,15 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
     t0 = stack[sp].t0;
     t1 = stack[sp].t1;
   }
+  // The lanes through memory once, not one extract (a branch on the half) per field and lane.
+  alignas(64) float out_t[kRayLanes], out_u[kRayLanes], out_v[kRayLanes];
+  alignas(64) std::int32_t out_prim[kRayLanes];
+  store(out_t, hit.t), store(out_u, hit.u), store(out_v, hit.v), store(out_prim, hit.prim);
   for (int l = 0; l < n; ++l) {
-    if (alone & (1u << l)) {
-      hits[l] = intersect(rays[l]);
-    } else {
-      hits[l] = Hit{hit.t[l], static_cast<std::uint32_t>(hit.prim[l]), hit.u[l], hit.v[l]};
-      if (hits[l].prim == kNoPrim) hits[l].t = kInf;
-    }
+    const std::uint32_t prim = static_cast<std::uint32_t>(out_prim[l]);
+    hits[l] = Hit{prim == kNoPrim ? kInf : out_t[l], prim, out_u[l], out_v[l]};
   }
+  for (unsigned m = alone; m != 0; m &= m - 1) hits[__builtin_ctz(m)] = intersect(rays[__builtin_ctz(m)]);
 }
 
 }  // namespace octgi

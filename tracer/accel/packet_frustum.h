@@ -84,7 +84,8 @@ class PacketFrustum {
                       (rays.o[2] == broadcast(rays.o[2][first]));
     if (bits(same & in) != live) return false;
     const rfloat zero = broadcast(0.0f);
-    vec3 a(sum(select(in, rays.d[0], zero)), sum(select(in, rays.d[1], zero)), sum(select(in, rays.d[2], zero)));
+    vec3 a(horizontal_sum(select(in, rays.d[0], zero)), horizontal_sum(select(in, rays.d[1], zero)),
+           horizontal_sum(select(in, rays.d[2], zero)));
     if (!(glm::dot(a, a) > 0.0f) || !std::isfinite(glm::dot(a, a))) return false;
     a = glm::normalize(a);
     const vec3 u = glm::normalize(glm::cross(a, std::abs(a.x) < 0.5f ? vec3(1, 0, 0) : vec3(0, 1, 0))), v = glm::cross(a, u);
@@ -93,8 +94,8 @@ class PacketFrustum {
     if ((bits(in & (s > 0.0f) & (4.0f * s * s > len2)) != live)) return false;  // within 60 degrees of a
     const rfloat pu = dot(u) / s, pv = dot(v) / s;
     const rfloat inf = broadcast(kInf);
-    const float u_lo = least(select(in, pu, inf)), u_hi = -least(select(in, -pu, inf));
-    const float v_lo = least(select(in, pv, inf)), v_hi = -least(select(in, -pv, inf));
+    const float u_lo = horizontal_min(select(in, pu, inf)), u_hi = -horizontal_min(select(in, -pu, inf));
+    const float v_lo = horizontal_min(select(in, pv, inf)), v_hi = -horizontal_min(select(in, -pv, inf));
     // Inward normals: (u_hi a - u) . D = s (u_hi - pu) >= 0, and so on.
     const vec3 normal[4] = {glm::normalize(u_hi * a - u), glm::normalize(u - u_lo * a), glm::normalize(v_hi * a - v),
                             glm::normalize(v - v_lo * a)};
@@ -125,16 +126,6 @@ class PacketFrustum {
   static unsigned present(const TriangleSpheres& s) { return packet::lane_mask(s.r >= 0.0f); }
 
  private:
-  static float sum(raypacket::rfloat x) {
-    float t = 0.0f;
-    for (int l = 0; l < kRayLanes; ++l) t += x[l];
-    return t;
-  }
-  static float least(raypacket::rfloat x) {
-    float m = x[0];
-    for (int l = 1; l < kRayLanes; ++l) m = std::min(m, x[l]);
-    return m;
-  }
   float o_[3] = {0, 0, 0};
   float n_[4][3] = {};
   bool valid_ = false;
