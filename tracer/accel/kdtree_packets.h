@@ -17,7 +17,11 @@
 // the leaf tests; for coherent rays the node visits are shared by all its rays. A primary ray
 // meets about 100 leaf triangles (the SAH's leaves hold 16-20, priced as one packet test for a
 // single ray), 75% of its time before the frustum cull, which keeps about a fifth of them
-// (bench_tracers' primary_packet row).
+// (bench_tracers' primary_packet row). Figure 1's 4x4 blocks at 1024^2 (counted at 6e0d04d):
+// 14.5 inner nodes, 4.8 leaves, 9.7 triangle packets and 25.4 sphere candidates per block;
+// leaves take 57% of the time, setup 18%, nodes 18%. Only 12% of the candidates are hit by any
+// ray, but an exact cull of them (vertices against the side planes, corner rays against the
+// edge planes) kept 5.4 and cost as much as it saved (issue 13, session 18), so it is not here.
 #pragma once
 #include "tracer/accel/kdtree.h"
 #include "tracer/accel/ray_packet.h"
