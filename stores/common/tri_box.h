@@ -8,6 +8,7 @@
 #pragma once
 #include <cstdint>
 
+#include "tracer/accel/ray_packet.h"  // packet::abs
 #include "tracer/core/math.h"
 
 namespace octgi {
@@ -46,7 +47,6 @@ typedef float f8 __attribute__((vector_size(32)));
 typedef std::int32_t i8 __attribute__((vector_size(32)));
 inline f8 min8(f8 a, f8 b) { return b < a ? b : a; }  // std::min(a, b) lane by lane
 inline f8 max8(f8 a, f8 b) { return a < b ? b : a; }  // std::max(a, b)
-inline f8 abs8(f8 x) { return (f8)((i8)x & 0x7fffffff); }
 inline unsigned mask8(i8 m) {
   unsigned out = 0;
   for (int l = 0; l < 8; ++l) out |= static_cast<unsigned>(m[l] != 0) << l;
@@ -59,6 +59,7 @@ inline unsigned mask8(i8 m) {
 inline unsigned triangle_boxes_overlap(const tribox::f8 cx, const tribox::f8 cy, const tribox::f8 cz, const vec3& half,
                                        const vec3& a, const vec3& b, const vec3& c) {
   using namespace tribox;
+  using packet::abs;
   const f8 v0[3] = {a.x - cx, a.y - cy, a.z - cz}, v1[3] = {b.x - cx, b.y - cy, b.z - cz},
            v2[3] = {c.x - cx, c.y - cy, c.z - cz};
   i8 out = (i8){};
@@ -73,8 +74,8 @@ inline unsigned triangle_boxes_overlap(const tribox::f8 cx, const tribox::f8 cy,
   // glm::cross(e0, e1) and glm::dot(n, v0), term by term.
   const f8 n[3] = {e[0][1] * e[1][2] - e[1][1] * e[0][2], e[0][2] * e[1][0] - e[1][2] * e[0][0],
                    e[0][0] * e[1][1] - e[1][0] * e[0][1]};
-  const f8 pr = (half.x * abs8(n[0]) + half.y * abs8(n[1])) + half.z * abs8(n[2]);
-  out |= abs8((n[0] * v0[0] + n[1] * v0[1]) + n[2] * v0[2]) > pr;
+  const f8 pr = (half.x * abs(n[0]) + half.y * abs(n[1])) + half.z * abs(n[2]);
+  out |= abs((n[0] * v0[0] + n[1] * v0[1]) + n[2] * v0[2]) > pr;
   if (mask8(~out) == 0) return 0;
   for (int j = 0; j < 3; ++j) {
     for (int i = 0; i < 3; ++i) {
@@ -85,7 +86,7 @@ inline unsigned triangle_boxes_overlap(const tribox::f8 cx, const tribox::f8 cy,
       axis[i2] = e[j][i1];
       auto dot = [&](const f8* v) { return (axis[0] * v[0] + axis[1] * v[1]) + axis[2] * v[2]; };
       const f8 p0 = dot(v0), p1 = dot(v1), p2 = dot(v2);
-      const f8 r = half[i1] * abs8(axis[i1]) + half[i2] * abs8(axis[i2]);
+      const f8 r = half[i1] * abs(axis[i1]) + half[i2] * abs(axis[i2]);
       const f8 lo = min8(p0, min8(p1, p2)), hi = max8(p0, max8(p1, p2));
       out |= (lo > r) | (hi < -r);
     }

@@ -45,7 +45,7 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
     for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a];
     hit_t[l] = r.tmax, tmin[l] = r.tmin;
   }
-  unsigned live = n >= kRayLanes ? (1u << kRayLanes) - 1u : (1u << n) - 1u;
+  unsigned live = (1u << n) - 1u;  // n <= kRayLanes <= 16
   const RayLanes lanes_in{{load(o[0]), load(o[1]), load(o[2])}, {load(d[0]), load(d[1]), load(d[2])}, load(tmin)};
   const rfloat* O = lanes_in.o;
   const rfloat* D = lanes_in.d;

@@ -12,6 +12,7 @@
 #pragma once
 #include <cstdint>
 #include <cstring>
+#include <utility>
 #if defined(__SSE__)
 #include <immintrin.h>
 #endif
@@ -35,6 +36,20 @@ template <class F>
 inline auto sign_bits(F x) { return (decltype(x < x))x & static_cast<std::int32_t>(0x80000000u); }
 template <class F, class I>
 inline F flip(F x, I sign) { return (F)((I)x ^ sign); }
+
+// Horizontal reductions of any GCC vector of 32-bit lanes by log2(lanes) butterfly shuffles
+// with compile-time lane indices (__builtin_shufflevector, which GCC 12+ and clang both
+// provide): every lane ends with op over all lanes.
+template <int S, class V, std::size_t... I>
+inline V swap_lanes(V v, std::index_sequence<I...>) { return __builtin_shufflevector(v, v, (I ^ S)...); }
+template <int S = 0, class V, class Op>
+V butterfly(V x, Op op) {
+  constexpr int kWidth = static_cast<int>(sizeof(V) / 4);
+  constexpr int kStep = S == 0 ? kWidth / 2 : S;
+  const V r = op(x, swap_lanes<kStep>(x, std::make_index_sequence<kWidth>{}));
+  if constexpr (kStep == 1) return r;
+  else return butterfly<kStep / 2>(r, op);
+}
 }  // namespace packet
 
 namespace raypacket {
@@ -145,52 +160,24 @@ inline rfloat load(const float* p) {
 inline void store(float* p, rfloat v) { std::memcpy(p, &v, sizeof v); }
 inline void store(std::int32_t* p, rint v) { std::memcpy(p, &v, sizeof v); }
 
-// Horizontal sum and minimum of a packet by butterfly shuffles (log2 lanes dependent steps,
+// Horizontal sum and minimum of a packet by packet::butterfly (log2 lanes dependent steps,
 // not a chain through every lane: the frustum's seven reductions as scalar loops were a fifth
 // of a primary packet's setup). The sum's order is not the lanes' order; its callers need any
 // sum, not a particular rounding.
-namespace detail {
-template <class V, int S>
-inline V swap_halves(V v) {
-  if constexpr (sizeof(V) / 4 == 16) {
-    if constexpr (S == 8) return __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
-    else if constexpr (S == 4) return __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
-    else if constexpr (S == 2) return __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
-    else return __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
-  } else if constexpr (sizeof(V) / 4 == 8) {
-    if constexpr (S == 4) return __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3);
-    else if constexpr (S == 2) return __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5);
-    else return __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6);
-  } else {
-    static_assert(sizeof(V) / 4 == 4);
-    if constexpr (S == 2) return __builtin_shufflevector(v, v, 2, 3, 0, 1);
-    else return __builtin_shufflevector(v, v, 1, 0, 3, 2);
-  }
-}
-template <int S = 0, class V, class Op>
-inline float reduce(V v, Op op) {
-  constexpr int kWidth = static_cast<int>(sizeof(V) / 4);
-  constexpr int kStep = S == 0 ? kWidth / 2 : S;
-  const V r = op(v, swap_halves<V, kStep>(v));
-  if constexpr (kStep == 1) return r[0];
-  else return reduce<kStep / 2>(r, op);
-}
-}  // namespace detail
-
 inline float horizontal_sum(rfloat x) {
   auto add = [](auto a, auto b) { return a + b; };
 #if defined(__AVX2__) && !defined(__AVX512F__)
-  return detail::reduce(add(x.lo, x.hi), add);
+  return packet::butterfly(add(x.lo, x.hi), add)[0];
 #else
-  return detail::reduce(x, add);
+  return packet::butterfly(x, add)[0];
 #endif
 }
 inline float horizontal_min(rfloat x) {
   auto least = [](auto a, auto b) { return a < b ? a : b; };
 #if defined(__AVX2__) && !defined(__AVX512F__)
-  return detail::reduce(least(x.lo, x.hi), least);
+  return packet::butterfly(least(x.lo, x.hi), least)[0];
 #else
-  return detail::reduce(x, least);
+  return packet::butterfly(x, least)[0];
 #endif
 }
 

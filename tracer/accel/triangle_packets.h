@@ -42,27 +42,16 @@ namespace packet {
 // clang both provide (GCC's __builtin_shuffle is GCC-only).
 template <std::size_t... I>
 inline vfloat broadcast_lane0(vfloat v, std::index_sequence<I...>) { return __builtin_shufflevector(v, v, (I * 0)...); }
-template <int S, class V, std::size_t... I>
-inline V swap_lanes(V v, std::index_sequence<I...>) { return __builtin_shufflevector(v, v, (I ^ S)...); }
 
 inline vfloat splat(float x) {  // a broadcast of lane 0 (0 + x would cost an add: it is not x for -0)
   const vfloat v = {x};
   return broadcast_lane0(v, std::make_index_sequence<kPacketLanes>{});
 }
-// abs, sign_bits and flip: ray_packet.h, shared with the ray packets.
-// Horizontal reductions by log2(lanes) butterfly shuffles with compile-time lane indices.
+// abs, sign_bits, flip and the butterfly reductions: ray_packet.h, shared with the ray packets.
 template <std::size_t... I>
 constexpr vint lane_bits(std::index_sequence<I...>) { return vint{static_cast<std::int32_t>(1u << I)...}; }
 using Lanes = std::make_index_sequence<kPacketLanes>;
 
-template <int S = kPacketLanes / 2, class V, class Op>
-V butterfly(V x, Op op) {
-  if constexpr (S == 0) {
-    return x;
-  } else {
-    return butterfly<S / 2>(op(x, swap_lanes<S>(x, Lanes{})), op);
-  }
-}
 // Bit i set where lane i of the comparison mask m is true (all ones).
 inline unsigned lane_mask(vint m) {
 #if defined(__AVX512F__)
