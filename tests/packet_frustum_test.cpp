@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "experiments/lib/ray_sets.h"
+#include "tests/packet_test_util.h"
 #include "tests/test_util.h"
 #include "tracer/accel/kdtree.h"
 #include "tracer/core/rng.h"
@@ -14,22 +15,8 @@
 namespace octgi {
 namespace {
 
-RayLanes lanes_of(const Ray* rays, int n, float o[3][kRayLanes], float d[3][kRayLanes]) {
-  for (int l = 0; l < kRayLanes; ++l) {
-    const Ray r = rays[l < n ? l : 0];
-    for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a];
-  }
-  using raypacket::load;
-  return RayLanes{{load(o[0]), load(o[1]), load(o[2])}, {load(d[0]), load(d[1]), load(d[2])}, load(o[0])};
-}
-
-bool wald_hits(const Triangle& t, const Ray& r) {
-  const WaldTriangle w = WaldTest::make(t, 0);
-  Hit hit;
-  hit.t = r.tmax;
-  const float o[3] = {r.origin.x, r.origin.y, r.origin.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
-  return WaldTest::intersect(w, o, d, r.tmin, hit);
-}
+using test::lanes_of;
+using test::wald_hits;
 
 // Random triangles (slivers, obtuse and acute, sizes 1e-3 to 10, up to 1e4 from the world
 // origin) seen from distances 0.5 to
@@ -60,14 +47,8 @@ std::size_t missed_hits(std::size_t packets, std::uint64_t seed, std::size_t& hi
     Ray rays[kRayLanes];
     bool any = false;
     for (int l = 0; l < kRayLanes; ++l) {
-      // Barycentrics with some exactly on a vertex or an edge.
-      float b1 = rng.uniform(), b2 = rng.uniform();
-      if (b1 + b2 > 1.0f) b1 = 1.0f - b1, b2 = 1.0f - b2;
-      const int kind = static_cast<int>(rng.next_u32() % 4);
-      if (kind == 0) b1 = static_cast<float>(l % 2), b2 = 0.0f;
-      if (kind == 1) b2 = 0.0f;
-      if (kind == 2) b2 = 1.0f - b1;
-      const vec3 target = tangent ? vertex : tri.v0 + b1 * (tri.v1 - tri.v0) + b2 * (tri.v2 - tri.v0);
+      const vec3 point = test::edge_biased_point(rng, tri, l);  // some exactly on a vertex or an edge
+      const vec3 target = tangent ? vertex : point;
       vec3 dir = glm::normalize(target - eye);
       dir = glm::normalize(dir + spread * vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)));
       rays[l] = Ray{eye, dir, 0.0f, kInf};

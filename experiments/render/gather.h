@@ -6,7 +6,8 @@
 //                         are lit from the store; emitters seen by gather rays are not counted
 //                         again (light sampling has them).
 // Direct visualization traces 4x4 pixel blocks as packets where the tracer has them
-// (PacketTracer: the same hits) and queries each block's hits as one batch.
+// (PacketTracer: the same hits), culled by the eye's windows where it has those
+// (EyeCullingTracer: a table per render, in render_s), and queries each block's hits as one batch.
 // Pixels: spp stratified jittered samples, gather directions on a Fibonacci lattice with a
 // per-pixel Cranley-Patterson shift. Pixel p draws from stream (seed, p): deterministic for any
 // thread count. Threads take 16x16 tiles. The gather hits of a pixel sample go to the store as
@@ -39,6 +40,7 @@ struct GatherParams {
   int threads = 0;               //!< 0: all cores
   std::size_t record_every = 0;  //!< record every m-th store query point (0: none)
   bool progress = true;
+  bool eye_windows = true;       //!< primary packets also cull by eye windows (EyeCullingTracer); false: spheres alone
 };
 
 struct GatherStats {
@@ -87,6 +89,16 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
   Progress progress(p.mode == RenderMode::final_gather ? "final gather" : "visualize", tiles, "tiles");
   std::vector<Tally> tally(static_cast<std::size_t>(threads));
   auto t0 = std::chrono::steady_clock::now();
+  // The primary packets also cull by the eye's image-plane rectangles where the tracer has
+  // them: built once a render, on all threads, and inside render_s.
+  EyeWindows eye_windows;
+  const EyeWindows* eye = nullptr;
+  if constexpr (EyeCullingTracer<T>) {
+    if (p.mode == RenderMode::direct_visualization && p.eye_windows) {
+      eye_windows = tracer.eye_windows(scene.triangles, cam, threads);
+      eye = &eye_windows;
+    }
+  }
 
   parallel_for(tiles, threads, 1, [&](std::size_t tb, std::size_t te, int thread) {
     for (std::size_t tile = tb; tile < te; ++tile) {
@@ -151,7 +163,7 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
                 rays[l].tmin = 0.0f;
                 rays[l].tmax = kInf;
               }
-              if constexpr (PacketTracer<T>) tracer.intersect_packet(rays, hits, lanes);
+              if constexpr (PacketTracer<T>) tracer.intersect_packet(rays, hits, lanes, eye);
               else for (int l = 0; l < lanes; ++l) hits[l] = tracer.intersect(rays[l]);
               std::size_t found = 0;
               for (int l = 0; l < lanes; ++l) {

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "tracer/core/huge_pages.h"
+#include "tracer/accel/eye_windows.h"
 #include "tracer/accel/kdtree_build.h"
 #include "tracer/accel/packet_frustum.h"
 #include "tracer/accel/triangle_packets.h"
@@ -82,8 +83,20 @@ class KdTree {
   }
 
   // Up to kRayPacket rays sharing an origin, traced together (kdtree_packets.h); each hit equals
-  // intersect()'s.
-  void intersect_packet(const Ray* rays, Hit* hits, int n) const;
+  // intersect()'s. With `eye` (this tree's eye_windows), packets from its eye also skip the
+  // triangles whose image-plane rectangle misses theirs.
+  void intersect_packet(const Ray* rays, Hit* hits, int n, const EyeWindows* eye = nullptr) const;
+
+  // Every triangle packet's rectangle seen from a camera's eye (eye_windows.h), for the
+  // primary rays of one render; tris are the scene's triangles this tree was built from.
+  EyeWindows eye_windows(const std::vector<Triangle>& tris, const Camera& cam, int threads) const
+    requires kTriangleAgainstPacket
+  {
+    EyeWindows eye(tris, records_.size(), [&](std::size_t i, int j) { return records_[i].prim[j]; }, cam.eye,
+                   cam.forward_, cam.right_, cam.down_, threads);
+    eye.owner = this;
+    return eye;
+  }
 
   [[gnu::noinline]] bool occluded(const Ray& ray) const {
     Hit hit;
@@ -111,7 +124,7 @@ class KdTree {
 
  private:
   // The rays of one vector packet (up to kRayLanes); intersect_packet cuts its rays into these.
-  void intersect_lanes(const Ray* rays, Hit* hits, int n) const;
+  void intersect_lanes(const Ray* rays, Hit* hits, int n, const EyeWindows* eye) const;
 
   struct Todo {
     std::uint32_t node;

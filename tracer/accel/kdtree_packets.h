@@ -22,6 +22,12 @@
 // leaves take 57% of the time, setup 18%, nodes 18%. Only 12% of the candidates are hit by any
 // ray, but an exact cull of them (vertices against the side planes, corner rays against the
 // edge planes) kept 5.4 and cost as much as it saved (issue 13, session 18), so it is not here.
+// Given the eye's windows (eye_windows.h, one table per render), a packet from that eye tests
+// each triangle packet's image-plane rectangles instead of its spheres: 4 comparisons instead
+// of 25 operations, and 40% fewer candidates (15.4 a block where both tests apply, against the
+// spheres' 25.4: a sphere bounds a triangle loosely); the visualization with a store that
+// answers at once (1024^2, 2 threads, the table's build included) ran 1.16x and 1.13x faster
+// (median per-round ratio, two processes of 15 interleaved rounds).
 #pragma once
 #include "tracer/accel/kdtree.h"
 #include "tracer/accel/ray_packet.h"
@@ -29,13 +35,13 @@
 namespace octgi {
 
 template <class Test>
-void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n) const {
+void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n, const EyeWindows* eye) const {
   for (int first = 0; first < n; first += kRayLanes)
-    intersect_lanes(rays + first, hits + first, std::min(kRayLanes, n - first));
+    intersect_lanes(rays + first, hits + first, std::min(kRayLanes, n - first), eye);
 }
 
 template <class Test>
-void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
+void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n, const EyeWindows* eye) const {
   using namespace raypacket;
   alignas(64) float o[3][kRayLanes], d[3][kRayLanes], tmin[kRayLanes];
   alignas(64) float hit_t[kRayLanes];
@@ -66,7 +72,12 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
   }
   live = bits(inside);
   PacketFrustum frustum;
-  if constexpr (kTriangleAgainstPacket) frustum.build(lanes_in, live);
+  PacketWindow window;
+  bool windowed = false;
+  if constexpr (kTriangleAgainstPacket) {
+    windowed = eye != nullptr && eye->owner == this && eye->packet_window(lanes_in, live, window);
+    if (!windowed) frustum.build(lanes_in, live);
+  }
   struct Todo {
     rfloat t0, t1;
     std::uint32_t node;
@@ -119,7 +130,8 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n) const {
         const rint mask = lanes(active);
         const TriangleSpheres* spheres = spheres_.data() + node.first_ref;
         for (std::uint32_t i = 0; i < count; ++i) {
-          const unsigned candidates = frustum.valid() ? frustum.candidates(spheres[i]) : PacketFrustum::present(spheres[i]);
+          const unsigned candidates = windowed ? window.candidates((*eye)[node.first_ref + i])
+                                      : frustum.valid() ? frustum.candidates(spheres[i]) : PacketFrustum::present(spheres[i]);
           if (candidates != 0) Test::intersect_rays(rec[i], lanes_in, mask, hit, candidates);
         }
       } else {

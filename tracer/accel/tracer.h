@@ -28,10 +28,20 @@ concept PacketTracer = Tracer<T> && requires(const T& t, const Ray* rays, Hit* h
   t.intersect_packet(rays, hits, n);
 };
 
+// A packet tracer that also culls the primary rays of one camera by precomputed image-plane
+// rectangles of its triangles (eye_windows.h), each hit still intersect()'s.
+template <class T>
+concept EyeCullingTracer = PacketTracer<T> && requires(const T& t, const Ray* rays, Hit* hits, int n,
+                                                       const std::vector<Triangle>& tris, const Camera& cam) {
+  { t.eye_windows(tris, cam, 1) } -> std::same_as<EyeWindows>;
+  t.intersect_packet(rays, hits, n, static_cast<const EyeWindows*>(nullptr));
+};
+
 static_assert(Tracer<KdWaldTracer>);
 static_assert(Tracer<KdMtTracer>);
 static_assert(Tracer<EmbreeTracer>);
 static_assert(PacketTracer<KdWaldTracer> && PacketTracer<KdMtTracer>);
+static_assert(EyeCullingTracer<KdWaldTracer> && !EyeCullingTracer<EmbreeTracer>);
 
 using AnyTracer = std::variant<std::unique_ptr<KdWaldTracer>, std::unique_ptr<KdMtTracer>,
                                std::unique_ptr<EmbreeTracer>>;
