@@ -2,7 +2,9 @@
 // process. `--csv` prints the machine-readable summary (one row per tracer, ray kind, thread
 // count; rows kd_wald_scalar and kd_mt_scalar for the kd-trees without packets; ray kind
 // primary_packet: the primary rays traced 16 at a time through intersect_packet, for the
-// tracers that have it, against the same rays one by one in the same 4x4-block order; the
+// tracers that have it, against the same rays one by one in the same 4x4-block order;
+// primary_eye: the same packets culled by the eye's windows (EyeCullingTracer, eye_windows.h),
+// the table's build (once a render in the gatherer) inside every pass's time; the
 // triangle-test microbenchmark); without it, Google Benchmark runs the same
 // workloads as registered benchmarks.
 //   bench_tracers [--csv] [--scene FILE] [--gather N] [--primary WxH]
@@ -48,17 +50,24 @@ double trace_all(const T& tracer, const std::vector<Ray>& rays, int threads, std
   return s;
 }
 
-// The blocks of 16 rays through intersect_packet (PacketTracer) as the gatherer traces them.
+// The blocks of 16 rays through intersect_packet (PacketTracer) as the gatherer traces them;
+// with `camera` (the blocks' camera), culled by its eye's windows, built inside the time.
 template <class T>
-double trace_packets(const T& tracer, const RayBlocks& blocks, int threads, std::size_t* hits = nullptr) {
+double trace_packets(const T& tracer, const RayBlocks& blocks, int threads, std::size_t* hits = nullptr,
+                     const Scene* scene = nullptr, const Camera* camera = nullptr) {
   std::atomic<std::size_t> hit_count{0};
   auto t0 = std::chrono::steady_clock::now();
+  EyeWindows windows;
+  const EyeWindows* eye = nullptr;
+  if constexpr (EyeCullingTracer<T>) {
+    if (camera) windows = tracer.eye_windows(scene->triangles, *camera, threads), eye = &windows;
+  }
   parallel_for(blocks.start.size() - 1, threads, 256, [&](std::size_t b, std::size_t e, int) {
     std::size_t h = 0;
     Hit out[kRayPacket];
     for (std::size_t i = b; i < e; ++i) {
       const int n = static_cast<int>(blocks.start[i + 1] - blocks.start[i]);
-      tracer.intersect_packet(blocks.rays.data() + blocks.start[i], out, n);
+      tracer.intersect_packet(blocks.rays.data() + blocks.start[i], out, n, eye);
       for (int l = 0; l < n; ++l) h += out[l].found();
     }
     hit_count += h;
@@ -150,14 +159,22 @@ int run_csv(const Options& opt) {
     if (t == tracers.size()) return f(wald_scalar);
     return f(mt_scalar);
   };
-  constexpr int kKinds = 3;
-  const char* kinds[kKinds] = {"primary", "gather", "primary_packet"};
+  constexpr int kKinds = 4;
+  const char* kinds[kKinds] = {"primary", "gather", "primary_packet", "primary_eye"};
+  Camera blocks_camera = scene.camera;  // primary_ray_blocks' camera
+  blocks_camera.width = opt.primary_w, blocks_camera.height = opt.primary_h;
+  blocks_camera.prepare();
   std::vector<double> best(names.size() * kKinds * 3, kInf);  // [tracer][kind][threads]
   std::vector<std::size_t> hits(names.size() * kKinds, 0);
-  // Kind 2 exists only for packet tracers; returns false where it does not.
+  // Kind 2 exists only for packet tracers, kind 3 for those with eye windows; -1 where not.
   auto time_kind = [&](const auto& tr, int kind, int threads, std::size_t* h) -> double {
+    using T = std::decay_t<decltype(tr)>;
     if (kind == 2) {
-      if constexpr (PacketTracer<std::decay_t<decltype(tr)>>) return trace_packets(tr, blocks, threads, h);
+      if constexpr (PacketTracer<T>) return trace_packets(tr, blocks, threads, h);
+      else return -1.0;
+    }
+    if (kind == 3) {
+      if constexpr (EyeCullingTracer<T>) return trace_packets(tr, blocks, threads, h, &scene, &blocks_camera);
       else return -1.0;
     }
     return trace_all(tr, kind == 0 ? primary : gather, threads, h);

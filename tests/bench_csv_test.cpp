@@ -48,14 +48,14 @@ TEST(BenchTracersCsv, RowsCarryTheDocumentedColumnsAndEveryTracerHitsTheSameRays
     ASSERT_EQ(f.size(), header.size()) << line;
     const std::string& kind = f[col["ray_kind"]];
     if (kind == "triangle_test") continue;
-    ASSERT_TRUE(kind == "primary" || kind == "gather" || kind == "primary_packet") << line;
+    ASSERT_TRUE(kind == "primary" || kind == "gather" || kind == "primary_packet" || kind == "primary_eye") << line;
     const double rate = std::stod(f[col["mrays_per_s"]]);
     EXPECT_TRUE(std::isfinite(rate) && rate > 0) << line;
     EXPECT_GT(std::stod(f[col["bytes_per_triangle"]]), 0) << line;
     EXPECT_EQ(f[col["scene"]], "cornell.toml");
     ++rows[f[col["tracer"]] + "/" + kind];
     // Packets trace the primary rays: the same hits.
-    auto [it, first] = hits.emplace(kind == "primary_packet" ? "primary" : kind, f[col["hits"]]);
+    auto [it, first] = hits.emplace(kind == "primary_packet" || kind == "primary_eye" ? "primary" : kind, f[col["hits"]]);
     if (!first) {
       EXPECT_EQ(f[col["hits"]], it->second) << line;
     }
@@ -66,6 +66,9 @@ TEST(BenchTracersCsv, RowsCarryTheDocumentedColumnsAndEveryTracerHitsTheSameRays
   EXPECT_EQ(rows["kd_wald/primary_packet"], 2);
   EXPECT_EQ(rows["kd_mt/primary_packet"], 2);
   EXPECT_EQ(rows["embree/primary_packet"], 0);
+  EXPECT_EQ(rows["kd_wald/primary_eye"], 2);  // the tracers with eye windows
+  EXPECT_EQ(rows["kd_mt/primary_eye"], 0);
+  EXPECT_EQ(rows["embree/primary_eye"], 0);
 }
 
 }  // namespace

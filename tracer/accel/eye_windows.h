@@ -7,17 +7,20 @@
 // a rectangle of their own; a triangle whose rectangle misses it cannot be hit by any of them.
 // Why: the packet frustum's spheres (packet_frustum.h) keep 25 triangles of a 4x4 block on
 // Figure 1, of which 3 are hit: a sphere is a loose bound for a triangle, and a plane test of a
-// sphere passes it near the pyramid's edges. Rectangles are tight in both respects; a packet
-// tests 8 triangles in 4 comparisons, against the sphere test's 25 operations.
+// sphere passes it near the pyramid's edges. Rectangles are tighter in both respects (15.4
+// candidates a block where both apply, of the spheres' 25.4), and a packet tests 8 triangles
+// in 4 comparisons, against the sphere test's 25 operations.
 // Exactness: a rectangle is widened by what Wald's test may accept outside a triangle (its edge
 // slack, 1e-6 of the size plus 4 eps of the distance, inside delta = 1e-5 of the distances)
 // carried through P's derivative (|dP| <= delta (1 + |P|) / (z - delta)), and the packet's by
 // its rays' rounding (a few eps of 1 + |P| for rays within 60 degrees of f, inside 1e-5). A
 // triangle that reaches within 1e-3 of its distance of the eye plane, or behind it, has the
 // whole plane as its rectangle. A packet of another origin, or wider than 60 degrees, is
-// not culled here (the spheres still are). Computed in double, rounded outward.
-// Cost: one pass over the triangle packets per render (3 projections per triangle, on all
-// threads); 64 bytes per triangle packet; per packet tested 4 comparisons and an and.
+// not culled here (the spheres still are). Computed in float: the projection's rounding is a
+// few eps of the same quantities, far inside the margins.
+// Cost: per render one pass over the triangles in scene order (3 projections each, 8 lanes at
+// a time) and one over the triangle packets, on all threads (1.8-2.1 ms on 2 threads for
+// Figure 1's 209k triangles); 16 bytes per triangle lane; per packet tested 4 comparisons.
 #pragma once
 #include <algorithm>
 #include <cmath>

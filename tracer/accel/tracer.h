@@ -41,7 +41,7 @@ static_assert(Tracer<KdWaldTracer>);
 static_assert(Tracer<KdMtTracer>);
 static_assert(Tracer<EmbreeTracer>);
 static_assert(PacketTracer<KdWaldTracer> && PacketTracer<KdMtTracer>);
-static_assert(EyeCullingTracer<KdWaldTracer> && !EyeCullingTracer<EmbreeTracer>);
+static_assert(EyeCullingTracer<KdWaldTracer> && !EyeCullingTracer<KdMtTracer> && !EyeCullingTracer<EmbreeTracer>);
 
 using AnyTracer = std::variant<std::unique_ptr<KdWaldTracer>, std::unique_ptr<KdMtTracer>,
                                std::unique_ptr<EmbreeTracer>>;
