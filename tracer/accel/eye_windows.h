@@ -57,11 +57,11 @@ class EyeWindows {
   EyeWindows() = default;
   // The rectangles of `packets` triangle packets seen from `eye` along `forward`, with
   // `right` and `down` the image axes (each normalized here); prim_of(i, j) is the triangle
-  // of lane j of packet i, kNoPrim where the lane is unused.
+  // of lane j of packet i, kNoPrim where the lane is unused; source: the packets' owner.
   template <class PrimOf>
   EyeWindows(const std::vector<Triangle>& tris, std::size_t packets, PrimOf prim_of, const vec3& eye,
-             const vec3& forward, const vec3& right, const vec3& down, int threads)
-      : eye_(eye), f_(glm::normalize(forward)), r_(glm::normalize(right)), w_(glm::normalize(down)) {
+             const vec3& forward, const vec3& right, const vec3& down, int threads, const void* source = nullptr)
+      : owner(source), eye_(eye), f_(glm::normalize(forward)), r_(glm::normalize(right)), w_(glm::normalize(down)) {
     // Triangle by triangle in the scene's order first (a stream, kPacketLanes at a time), then
     // lane by lane into the packets: in the packets' order each triangle is a cache miss (the
     // build took 22 ms instead of 1 on Figure 1's 209k triangles).
@@ -94,6 +94,7 @@ class EyeWindows {
   std::size_t packet_count() const { return windows_.size(); }
   // The packets' owner (the kd-tree that built this), so a tree never reads another's windows.
   const void* owner = nullptr;
+
   const TriangleWindows& operator[](std::size_t packet) const { return windows_[packet]; }
 
   // The rectangle of the rays in `live`; false where they do not all leave this eye or some
@@ -107,9 +108,9 @@ class EyeWindows {
     const rfloat s = dot(f_), len2 = (rays.d[0] * rays.d[0] + rays.d[1] * rays.d[1]) + rays.d[2] * rays.d[2];
     if (bits(same & in & (s > 0.0f) & (4.0f * s * s > len2)) != live) return false;
     const rfloat px = dot(r_) / s, py = dot(w_) / s;
-    const rfloat inf = broadcast(kInf);
-    const float x_lo = horizontal_min(select(in, px, inf)), x_hi = -horizontal_min(select(in, -px, inf));
-    const float y_lo = horizontal_min(select(in, py, inf)), y_hi = -horizontal_min(select(in, -py, inf));
+    float x_lo, x_hi, y_lo, y_hi;
+    lane_range(px, in, x_lo, x_hi);
+    lane_range(py, in, y_lo, y_hi);
     const float margin = 1e-5f * (1.0f + std::max({-x_lo, x_hi, -y_lo, y_hi}));
     out.x_lo = packet::splat(x_lo - margin), out.x_hi = packet::splat(x_hi + margin);
     out.y_lo = packet::splat(y_lo - margin), out.y_hi = packet::splat(y_hi + margin);

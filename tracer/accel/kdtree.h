@@ -92,10 +92,8 @@ class KdTree {
   EyeWindows eye_windows(const std::vector<Triangle>& tris, const Camera& cam, int threads) const
     requires kTriangleAgainstPacket
   {
-    EyeWindows eye(tris, records_.size(), [&](std::size_t i, int j) { return records_[i].prim[j]; }, cam.eye,
-                   cam.forward_, cam.right_, cam.down_, threads);
-    eye.owner = this;
-    return eye;
+    return EyeWindows(tris, records_.size(), [&](std::size_t i, int j) { return records_[i].prim[j]; }, cam.eye,
+                      cam.forward_, cam.right_, cam.down_, threads, this);
   }
 
   [[gnu::noinline]] bool occluded(const Ray& ray) const {

@@ -93,9 +93,9 @@ class PacketFrustum {
     const rfloat s = dot(a), len2 = (rays.d[0] * rays.d[0] + rays.d[1] * rays.d[1]) + rays.d[2] * rays.d[2];
     if ((bits(in & (s > 0.0f) & (4.0f * s * s > len2)) != live)) return false;  // within 60 degrees of a
     const rfloat pu = dot(u) / s, pv = dot(v) / s;
-    const rfloat inf = broadcast(kInf);
-    const float u_lo = horizontal_min(select(in, pu, inf)), u_hi = -horizontal_min(select(in, -pu, inf));
-    const float v_lo = horizontal_min(select(in, pv, inf)), v_hi = -horizontal_min(select(in, -pv, inf));
+    float u_lo, u_hi, v_lo, v_hi;
+    lane_range(pu, in, u_lo, u_hi);
+    lane_range(pv, in, v_lo, v_hi);
     // Inward normals: (u_hi a - u) . D = s (u_hi - pu) >= 0, and so on.
     const vec3 normal[4] = {glm::normalize(u_hi * a - u), glm::normalize(u - u_lo * a), glm::normalize(v_hi * a - v),
                             glm::normalize(v - v_lo * a)};

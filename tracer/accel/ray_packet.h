@@ -12,6 +12,7 @@
 #pragma once
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <utility>
 #if defined(__SSE__)
 #include <immintrin.h>
@@ -179,6 +180,12 @@ inline float horizontal_min(rfloat x) {
 #else
   return packet::butterfly(x, least)[0];
 #endif
+}
+// The least and greatest of x over the lanes in `in` (a packet's extent along one axis).
+inline void lane_range(rfloat x, rint in, float& lo, float& hi) {
+  const rfloat inf = broadcast(std::numeric_limits<float>::infinity());
+  lo = horizontal_min(select(in, x, inf));
+  hi = -horizontal_min(select(in, -x, inf));
 }
 
 }  // namespace raypacket
