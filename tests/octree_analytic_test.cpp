@@ -127,5 +127,46 @@ TEST(OctreeAnalytic, SplatOfUniformDensityEqualsKernelWeightedDensity) {
   EXPECT_GT(checked, 10u);
 }
 
+// A tilted plane (its voxels span every x, y and z layer of the group boxes), random photons:
+// every voxel's sum equals the brute-force kernel sum over all photons to float accuracy, on 1
+// and 2 threads. A photon scans only the candidates of its own z layers (splat_pass.cpp), so a
+// layer it skipped that held a voxel it reaches would leave that voxel short here.
+TEST(OctreeAnalytic, SplatOnTiltedPlaneEqualsBruteForceAtEveryVoxel) {
+  Scene scene;
+  scene.materials.push_back(Material{"w", Rgb(0.5f), Rgb(0.0f)});
+  test::add_quad(scene, vec3(0, 0, 0), vec3(0, 0.4f, 1), vec3(1, 0.7f, 1), vec3(1, 0.3f, 0), 0);
+  scene.finalize();
+  const vec3 normal = scene.normals[0];
+  ASSERT_GT(normal.y, 0.5f);
+  Pcg32 rng(11, 0);
+  PhotonList photons;
+  for (int i = 0; i < 20000; ++i) {
+    const float x = rng.uniform(), z = rng.uniform();
+    photons.push_back(Photon{vec3(x, 0.3f * x + 0.4f * z, z), normal, normal, Rgb(1e-3f * (0.5f + rng.uniform())), 0});
+  }
+  OctreeSplatParams p;
+  p.depth = 6;
+  p.filter_width = 0.08f;
+  for (int threads : {1, 2}) {
+    OctreeSplatStore s;
+    s.build(scene, photons, p, BuildContext{threads});
+    const double h = s.filter_radius();
+    const auto& pts = s.octree().surface_points();
+    ASSERT_GT(s.voxel_count(), 500u);
+    std::size_t reached = 0;
+    for (std::size_t v = 0; v < s.voxel_count(); ++v) {
+      const vec3 c = pts[v];
+      double sum = 0;
+      for (const Photon& ph : photons) {
+        const double d2 = glm::dot(ph.position - c, ph.position - c) / (h * h);
+        if (d2 < 1) sum += ph.power.r * 3.0 / (kPi * h * h) * (1 - d2) * (1 - d2);
+      }
+      reached += sum > 0;
+      EXPECT_NEAR(s.voxel_irradiance(v).r, sum, 2e-6 * sum + 1e-9) << "voxel " << v << ", threads " << threads;
+    }
+    EXPECT_EQ(reached, s.voxel_count());
+  }
+}
+
 }  // namespace
 }  // namespace octgi

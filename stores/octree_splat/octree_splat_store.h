@@ -198,6 +198,9 @@ class OctreeSplatStore {
                            int level, int group, SplatCandidates& cand, std::uint8_t* reached);
   std::size_t splat_one(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
                         const SplatKernel& kernel, SplatCandidates& c);
+  template <bool kPlane>
+  static void scan_candidates(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3], float h2_loose,
+                              float tol2, SplatCandidates& c, std::size_t b, std::size_t e);
   // lookup = filtered (filtered_lookup.cpp): the brick map's trilinear lookup on the surface.
   // Pure (reads only): the compiler may keep a query loop's other loads out of the loop.
   [[gnu::pure]] Rgb filtered_lookup(const vec3& x, const vec3& n) const;

@@ -4,8 +4,11 @@
 // paper's 3.3 filter volume, facing test and kernel, plus crease and occlusion tests where
 // asked). A group lists its candidates as row slices of the region's voxels (RegionRows, built
 // once per region and pass), not by an octree walk per group. Each voxel receives its photons in
-// photon order: sums bit-identical for any thread count. Cost per photon: a scan of about
-// (2^g + 2h)^2 candidates plus its share of the list.
+// photon order: sums bit-identical for any thread count. The list runs in z order, so a photon
+// scans only its own z layers of it. Cost per photon: a scan of about (2^g + 2h) (2h + 1)
+// candidates on a surface not facing z ((2^g + 2h)^2 on one that does) plus its share of the
+// list. Figure 1's pass (depth 8, 8 mm filter, 18 voxels reached a photon): lists of 115
+// candidates a photon on 2 threads (regions cut them; 224 on one), of which it scans 83 (154).
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -63,6 +66,33 @@ struct OctreeSplatStore::SplatCandidates {
     n += e - b;
   }
   RegionRows rows;  // the current region's voxels by rows (regions at most RegionRows::kMaxSide wide)
+  // Listed by rows, the targets run in z order: z_start[k] is the first target with cz >= z_lo + k
+  // (k = 0 .. z layers), so a photon scans only the targets of its own z range. Empty: unsorted.
+  std::vector<std::uint32_t> z_start;
+  std::uint32_t z_lo = 0;
+  void index_z(std::uint32_t lo, std::uint32_t hi) {
+    z_lo = lo;
+    z_start.resize(hi - lo + 2);
+    std::size_t j = 0;
+    for (std::uint32_t k = 0; k <= hi - lo + 1; ++k) {
+      while (j < targets && cz[j] < lo + k) ++j;
+      z_start[k] = static_cast<std::uint32_t>(j);
+    }
+  }
+  // The targets [b, e) a photon whose leaf range spans z in [lo, hi] can reach.
+  void z_range(std::uint32_t lo, std::uint32_t hi, std::size_t& b, std::size_t& e) const {
+    if (z_start.empty()) {
+      b = 0, e = targets;
+      return;
+    }
+    const std::uint32_t last = z_lo + static_cast<std::uint32_t>(z_start.size()) - 2;
+    lo = std::max(lo, z_lo), hi = std::min(hi, last);
+    if (lo > hi) {
+      b = e = 0;
+      return;
+    }
+    b = z_start[lo - z_lo], e = z_start[hi - z_lo + 1];
+  }
 };
 
 // Photons of one group share one candidate-voxel list: consecutive (Morton-sorted) photons in
@@ -213,6 +243,44 @@ std::size_t OctreeSplatStore::compact_accepted(const float* out, std::size_t m, 
   return k;
 }
 
+// The per-photon test of candidates [b, e) into out (d2 where accepted, else -1): the paper's
+// filter volume (the photon's leaf range lo..hi), its facing test and the kernel's reach, with
+// kPlane the crease test. The cells compare as signed integers (they are below 2^kMaxDepth):
+// AVX2 has no unsigned compare, which GCC emulates with a max and an equality each.
+template <bool kPlane>
+void OctreeSplatStore::scan_candidates(const SplatPhoton& p, const std::uint32_t lo[3], const std::uint32_t hi[3],
+                                       float h2_loose, float tol2, SplatCandidates& c, std::size_t b, std::size_t e) {
+  const float* __restrict px = c.px.data();
+  const float* __restrict py = c.py.data();
+  const float* __restrict pz = c.pz.data();
+  const float* __restrict nx = c.nx.data();
+  const float* __restrict ny = c.ny.data();
+  const float* __restrict nz = c.nz.data();
+  // Signed and unsigned variants of one type may alias.
+  const std::int32_t* __restrict cx = reinterpret_cast<const std::int32_t*>(c.cx.data());
+  const std::int32_t* __restrict cy = reinterpret_cast<const std::int32_t*>(c.cy.data());
+  const std::int32_t* __restrict cz = reinterpret_cast<const std::int32_t*>(c.cz.data());
+  float* __restrict out = c.d2.data();
+  const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
+  const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
+  // lo - 1 < c < hi + 1: one signed compare each.
+  const std::int32_t lx = static_cast<std::int32_t>(lo[0]) - 1, ly = static_cast<std::int32_t>(lo[1]) - 1,
+                     lz = static_cast<std::int32_t>(lo[2]) - 1, hx = static_cast<std::int32_t>(hi[0]) + 1,
+                     hy = static_cast<std::int32_t>(hi[1]) + 1, hz = static_cast<std::int32_t>(hi[2]) + 1;
+  for (std::size_t j = b; j < e; ++j) {
+    const float dx = px[j] - ox, dy = py[j] - oy, dz = pz[j] - oz;
+    const float d2 = (dx * dx + dy * dy) + dz * dz;
+    const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
+    const bool inside = (cx[j] > lx) & (cx[j] < hx) & (cy[j] > ly) & (cy[j] < hy) & (cz[j] > lz) & (cz[j] < hz);
+    bool keep = (facing > 0.0f) & inside & (d2 < h2_loose);
+    if constexpr (kPlane) {
+      const float plane = (nx[j] * dx + ny[j] * dy) + nz[j] * dz;  // the photon's distance to the voxel's plane
+      keep &= plane * plane < tol2;
+    }
+    out[j] = keep ? d2 : -1.0f;
+  }
+}
+
 // One photon against its group's candidates: the paper's filter volume (the photon's leaf
 // range lo..hi), its facing test and the biweight kernel, accumulated in double. Returns the
 // voxels reached.
@@ -221,32 +289,20 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   const double inv_h2 = kernel.inv_h2, norm = kernel.norm;
   const float h2_loose = kernel.h2_loose;
   const std::size_t m = c.targets;
-  const float* __restrict px = c.px.data();
-  const float* __restrict py = c.py.data();
-  const float* __restrict pz = c.pz.data();
-  const float* __restrict nx = c.nx.data();
-  const float* __restrict ny = c.ny.data();
-  const float* __restrict nz = c.nz.data();
-  const std::uint32_t* __restrict cx = c.cx.data();
-  const std::uint32_t* __restrict cy = c.cy.data();
-  const std::uint32_t* __restrict cz = c.cz.data();
-  float* __restrict out = c.d2.data();
-  const float ox = p.position.x, oy = p.position.y, oz = p.position.z;
-  const float ix = p.incident.x, iy = p.incident.y, iz = p.incident.z;
-  const std::uint32_t lx = lo[0], ly = lo[1], lz = lo[2], hx = hi[0], hy = hi[1], hz = hi[2];
-  const float tol2 = plane_tol2_;
-  for (std::size_t j = 0; j < m; ++j) {
-    const float dx = px[j] - ox, dy = py[j] - oy, dz = pz[j] - oz;
-    const float d2 = (dx * dx + dy * dy) + dz * dz;
-    const float facing = (nx[j] * ix + ny[j] * iy) + nz[j] * iz;
-    const float plane = (nx[j] * dx + ny[j] * dy) + nz[j] * dz;  // the photon's distance to the voxel's plane
-    const bool inside = (cx[j] >= lx) & (cx[j] <= hx) & (cy[j] >= ly) & (cy[j] <= hy) & (cz[j] >= lz) & (cz[j] <= hz);
-    out[j] = ((facing > 0.0f) & inside & (d2 < h2_loose) & (plane * plane < tol2)) ? d2 : -1.0f;
-  }
+  std::size_t b = 0, e = m;
+  c.z_range(lo[2], hi[2], b, e);
+  float* out = c.d2.data();
+  // Without a crease test the plane term is left out: plane^2 < inf holds wherever d2 < h^2 and
+  // the facing test do (|plane| <= |n| |d|, and a NaN normal fails the facing test), so the
+  // answers are the same.
+  if (plane_tol2_ == kInf) scan_candidates<false>(p, lo, hi, h2_loose, plane_tol2_, c, b, e);
+  else scan_candidates<true>(p, lo, hi, h2_loose, plane_tol2_, c, b, e);
   // Compact the accepted candidates without a branch, then splat them: the accept test's
   // outcome is data-dependent and would mispredict about once per candidate.
   std::uint32_t* __restrict hit = c.accepted.data();
-  std::size_t k = compact_accepted(out, m, hit);
+  std::size_t k = compact_accepted(out + b, e - b, hit);
+  if (b != 0)
+    for (std::size_t i = 0; i < k; ++i) hit[i] += static_cast<std::uint32_t>(b);
   if (occlusion_eps_ > 0.0f && k > 0) k = drop_occluded(p, lo, hi, c, k);
   const dvec3 power(p.power);
   std::size_t accepted = 0;
@@ -313,6 +369,8 @@ std::size_t OctreeSplatStore::splat_region(const SplatPhoton* photons, const std
     else if (ulo[0] <= uhi[0] && ulo[1] <= uhi[1] && ulo[2] <= uhi[2])
       cand.rows.for_each_slice(ulo, uhi, [&](std::uint32_t b, std::uint32_t e) { cand.append(cand.rows, b, e); });
     cand.targets = cand.size();
+    if (by_rows && ulo[2] <= uhi[2]) cand.index_z(ulo[2], uhi[2]);
+    else cand.z_start.clear();
     if (occlusion_eps_ > 0.0f) list(box_lo, box_hi, true);
     for (std::size_t i = 0; g < ge; ++g, ++i) {
       const std::uint32_t* lh = cand.ranges[i].data();
