@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "stores/kd_knn/kd_knn_store.h"
+#include "stores/octree_splat/octree_splat_store.h"
 #include "tests/store_checks.h"
 #include "experiments/render/gather.h"
 #include "experiments/lib/metrics.h"
@@ -142,6 +143,61 @@ TEST(Gatherer, DirectVisualizationInPacketsEqualsOneRayAtATime) {
   EXPECT_EQ(0, std::memcmp(packets.pixels.data(), single.pixels.data(), packets.pixels.size() * sizeof(Rgb)));
   EXPECT_EQ(sp.queries, ss.queries);
   EXPECT_GT(mean_luminance(packets), 0.0);
+}
+
+// The visualization traces a tile's blocks as packets and queries the tile's hits as one batch;
+// each pixel must still be Le + albedo/pi E of its own ray, with E the store's single answer, bit
+// for bit (a batching store, octree_splat packed, and a looping one, kd_knn).
+TEST(Gatherer, DirectVisualizationEqualsEachPixelsOwnRayAndSingleQuery) {
+  Scene scene = load_scene(test::scene_path("cornell"));
+  KdWaldTracer tracer(scene);
+  PhotonParams php;
+  php.emitted = 50000;
+  php.progress = false;
+  const PhotonList photons = trace_photon_list(scene, tracer, php);
+  KdKnnStore knn;
+  knn.build(scene, photons, KdKnnParams{});
+  OctreeSplatStore octree;
+  OctreeSplatParams op;
+  op.depth = 7;
+  op.index = "packed";
+  octree.build(scene, photons, op);
+  GatherParams gp;
+  gp.mode = RenderMode::direct_visualization;
+  gp.width = 45;  // partial blocks and tiles
+  gp.height = 38;
+  gp.spp = 2;
+  gp.seed = 5;
+  gp.progress = false;
+  Camera cam = scene.camera;
+  cam.width = gp.width, cam.height = gp.height;
+  cam.prepare();
+  auto expect_per_pixel = [&](const auto& store) {
+    const Image img = render_gather(scene, tracer, store, gp);
+    std::size_t lit = 0;
+    for (int y = 0; y < gp.height; ++y)
+      for (int x = 0; x < gp.width; ++x) {
+        Pcg32 rng(gp.seed, static_cast<std::uint64_t>(y) * gp.width + x);
+        Rgb sum(0.0f);
+        for (int s = 0; s < gp.spp; ++s) {
+          const float jitter_v = rng.uniform(), jitter_u = rng.uniform();
+          float ju, jv;
+          detail::stratified_2d(s, gp.spp, jitter_u, jitter_v, ju, jv);
+          const Ray ray = cam.generate(static_cast<float>(x) + ju, static_cast<float>(y) + jv);
+          const Hit hit = tracer.intersect(ray);
+          if (!hit.found()) continue;
+          const SurfacePoint sp = surface_at(scene, ray, hit);
+          const Material& m = scene.material(hit.prim);
+          sum += (sp.front ? m.emission : Rgb(0.0f)) + m.albedo / kPi * store.irradiance(sp.position, sp.normal);
+        }
+        const Rgb want = sum / static_cast<float>(gp.spp), got = img.at(x, y);
+        lit += luminance(want) > 0;
+        ASSERT_EQ(0, std::memcmp(&want, &got, sizeof(Rgb))) << "pixel " << x << "," << y;
+      }
+    EXPECT_GT(lit, static_cast<std::size_t>(gp.width * gp.height / 2));
+  };
+  expect_per_pixel(knn);
+  expect_per_pixel(octree);
 }
 
 TEST(Gatherer, RecordsGatherHitQueryPointsInTileOrder) {

@@ -7,7 +7,8 @@
 //                         again (light sampling has them).
 // Direct visualization traces 4x4 pixel blocks as packets where the tracer has them
 // (PacketTracer: the same hits), culled by the eye's windows where it has those
-// (EyeCullingTracer: a table per render, in render_s), and queries each block's hits as one batch.
+// (EyeCullingTracer: a table per render, in render_s), and queries each 16x16 tile's hits as one
+// batch.
 // Pixels: spp stratified jittered samples, gather directions on a Fibonacci lattice with a
 // per-pixel Cranley-Patterson shift. Pixel p draws from stream (seed, p): deterministic for any
 // thread count. Threads take 16x16 tiles. The gather hits of a pixel sample go to the store as
@@ -15,6 +16,7 @@
 // Queries are counted exactly; their time is measured on every 16th batch (two clock reads,
 // clock overhead subtracted) and scaled, so timing does not slow the loop it measures.
 #pragma once
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <vector>
@@ -75,6 +77,7 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
   if (p.mode == RenderMode::final_gather) scene.require_lights();
   Image img(cam.width, cam.height);
   constexpr int kTile = 16;
+
   const int tiles_x = (cam.width + kTile - 1) / kTile, tiles_y = (cam.height + kTile - 1) / kTile;
   const std::size_t tiles = static_cast<std::size_t>(tiles_x) * tiles_y;
   std::vector<std::vector<QueryPoint>> tile_records(recorded ? tiles : 0);
@@ -123,64 +126,73 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
       };
       thread_local std::vector<QueryPoint> pts;
       thread_local std::vector<Rgb> albedo, answer;
-      pts.resize(std::max(kRayPacket, p.gather_rays));
+      pts.resize(std::max(kTile * kTile, p.gather_rays));
       albedo.resize(pts.size());
       answer.resize(pts.size());
       const int x0 = static_cast<int>(tile % tiles_x) * kTile, y0 = static_cast<int>(tile / tiles_x) * kTile;
       if (p.mode == RenderMode::direct_visualization) {
-        // 4x4 pixel blocks: their primary rays share the eye, so a packet tracer traces them
-        // together, and their hits go to the store as one batch.
-        // The block's generators, jitters and directions lane by lane in arrays, so each step is
-        // one vector loop (the same operations as Pcg32, stratified_2d and Camera::direction per
-        // pixel: a scalar pass over the 16 pixels was a tenth of a visualized pixel).
-        Pcg32Lanes<kRayPacket> rngs;
-        for (int by = y0; by < std::min(y0 + kTile, cam.height); by += 4) {
+        // The tile's 4x4 pixel blocks: each block's primary rays share the eye, so a packet
+        // tracer traces them together; the whole tile's hits then go to the store as one batch.
+        // Tracing all blocks before querying keeps each side's code and data in cache, and gives
+        // a batching store up to 256 queries in flight: against a batch per block, the
+        // visualization took 1.26x (octree descent), 1.33x (packed) and 1.11x (kd_precomputed)
+        // as long (Figure 1, 2 threads, median per-round ratio of 21 interleaved rounds). The
+        // queries go in the same order as per block.
+        // The generators, jitters and directions lane by lane in arrays, so each step is one
+        // vector loop (the same operations as Pcg32, stratified_2d and Camera::direction per
+        // pixel: a scalar pass over the pixels was a tenth of a visualized pixel).
+        constexpr int kBlocks = kTile / 4 * (kTile / 4), kRays = kBlocks * kRayPacket;
+        Pcg32Lanes<kRays> rngs;
+        int px[kRays], py[kRays], lanes = 0, block_first[kBlocks + 1], blocks = 0;
+        for (int by = y0; by < std::min(y0 + kTile, cam.height); by += 4)
           for (int bx = x0; bx < std::min(x0 + kTile, cam.width); bx += 4) {
-            int px[kRayPacket], py[kRayPacket], lanes = 0;
+            block_first[blocks++] = lanes;
             for (int y = by; y < std::min(by + 4, cam.height); ++y)
               for (int x = bx; x < std::min(bx + 4, cam.width); ++x, ++lanes) px[lanes] = x, py[lanes] = y;
-            for (int l = 0; l < lanes; ++l)
-              rngs.seed(l, p.seed, static_cast<std::uint64_t>(py[l]) * cam.width + px[l]);
-            Rgb sum[kRayPacket], emitted[kRayPacket];
-            for (Rgb& v : sum) v = Rgb(0.0f);
-            Ray rays[kRayPacket];
-            Hit hits[kRayPacket];
-            int lane_of[kRayPacket];
-            for (int s = 0; s < p.spp; ++s) {
-              alignas(64) float shift_u[kRayPacket], shift_v[kRayPacket], dx[kRayPacket], dy[kRayPacket], dz[kRayPacket];
-              rngs.uniform(shift_v, lanes);  // the order the per-pixel code drew them in
-              rngs.uniform(shift_u, lanes);
-              for (int l = 0; l < lanes; ++l) {
-                float ju, jv;
-                detail::stratified_2d(s, p.spp, shift_u[l], shift_v[l], ju, jv);
-                const vec3 d = cam.direction(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
-                dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
-              }
-              // A loop of its own: stores into the Ray array would keep the one above from vectorizing.
-              for (int l = 0; l < lanes; ++l) {
-                rays[l].origin = cam.eye;  // generate()'s ray, field by field
-                rays[l].dir = vec3(dx[l], dy[l], dz[l]);
-                rays[l].tmin = 0.0f;
-                rays[l].tmax = kInf;
-              }
-              if constexpr (PacketTracer<T>) tracer.intersect_packet(rays, hits, lanes, eye);
-              else for (int l = 0; l < lanes; ++l) hits[l] = tracer.intersect(rays[l]);
-              std::size_t found = 0;
-              for (int l = 0; l < lanes; ++l) {
-                if (!hits[l].found()) continue;
-                const SurfacePoint sp = surface_at(scene, rays[l], hits[l]);
-                const Material& m = scene.material(hits[l].prim);
-                emitted[found] = sp.front ? m.emission : Rgb(0.0f);
-                albedo[found] = m.albedo;
-                lane_of[found] = l;
-                pts[found++] = QueryPoint{sp.position, sp.normal};
-              }
-              if (found) query(pts.data(), answer.data(), found);
-              for (std::size_t h = 0; h < found; ++h) sum[lane_of[h]] += emitted[h] + albedo[h] / kPi * answer[h];
-            }
-            for (int l = 0; l < lanes; ++l) img.at(px[l], py[l]) = sum[l] / static_cast<float>(p.spp);
           }
+        block_first[blocks] = lanes;
+        for (int l = 0; l < lanes; ++l) rngs.seed(l, p.seed, static_cast<std::uint64_t>(py[l]) * cam.width + px[l]);
+        Rgb sum[kRays], emitted[kRays];
+        for (int l = 0; l < lanes; ++l) sum[l] = Rgb(0.0f);
+        Ray rays[kRays];
+        Hit hits[kRays];
+        int lane_of[kRays];
+        for (int s = 0; s < p.spp; ++s) {
+          alignas(64) float shift_u[kRays], shift_v[kRays], dx[kRays], dy[kRays], dz[kRays];
+          rngs.uniform(shift_v, lanes);  // the order the per-pixel code drew them in
+          rngs.uniform(shift_u, lanes);
+          for (int l = 0; l < lanes; ++l) {
+            float ju, jv;
+            detail::stratified_2d(s, p.spp, shift_u[l], shift_v[l], ju, jv);
+            const vec3 d = cam.direction(static_cast<float>(px[l]) + ju, static_cast<float>(py[l]) + jv);
+            dx[l] = d.x, dy[l] = d.y, dz[l] = d.z;
+          }
+          // A loop of its own: stores into the Ray array would keep the one above from vectorizing.
+          for (int l = 0; l < lanes; ++l) {
+            rays[l].origin = cam.eye;  // generate()'s ray, field by field
+            rays[l].dir = vec3(dx[l], dy[l], dz[l]);
+            rays[l].tmin = 0.0f;
+            rays[l].tmax = kInf;
+          }
+          for (int b = 0; b < blocks; ++b) {
+            const int first = block_first[b], n = block_first[b + 1] - first;
+            if constexpr (PacketTracer<T>) tracer.intersect_packet(rays + first, hits + first, n, eye);
+            else for (int l = first; l < first + n; ++l) hits[l] = tracer.intersect(rays[l]);
+          }
+          std::size_t found = 0;
+          for (int l = 0; l < lanes; ++l) {
+            if (!hits[l].found()) continue;
+            const SurfacePoint sp = surface_at(scene, rays[l], hits[l]);
+            const Material& m = scene.material(hits[l].prim);
+            emitted[found] = sp.front ? m.emission : Rgb(0.0f);
+            albedo[found] = m.albedo;
+            lane_of[found] = l;
+            pts[found++] = QueryPoint{sp.position, sp.normal};
+          }
+          if (found) query(pts.data(), answer.data(), found);
+          for (std::size_t h = 0; h < found; ++h) sum[lane_of[h]] += emitted[h] + albedo[h] / kPi * answer[h];
         }
+        for (int l = 0; l < lanes; ++l) img.at(px[l], py[l]) = sum[l] / static_cast<float>(p.spp);
       } else {
         for (int y = y0; y < std::min(y0 + kTile, cam.height); ++y) {
           for (int x = x0; x < std::min(x0 + kTile, cam.width); ++x) {
