@@ -14,6 +14,14 @@
 namespace octgi {
 namespace {
 
+// The scene's photon list from `emitted` paths (seed 1), without a progress line.
+PhotonList quiet_photons(const Scene& scene, const KdWaldTracer& tracer, std::size_t emitted) {
+  PhotonParams php;
+  php.emitted = emitted;
+  php.progress = false;
+  return trace_photon_list(scene, tracer, php);
+}
+
 double mean_luminance(const Image& img) {
   double s = 0;
   for (const Rgb& p : img.pixels) s += luminance(p);
@@ -62,10 +70,7 @@ TEST(PathTracer, CornellEnergyMatchesFinalGatherOverDensePhotonMap) {
   pp.spp = 256;
   pp.progress = false;
   Image ref = render_path_traced(scene, tracer, pp);
-  PhotonParams php;
-  php.emitted = 400000;
-  php.progress = false;
-  auto photons = trace_photon_list(scene, tracer, php);
+  auto photons = quiet_photons(scene, tracer, 400000);
   KdKnnStore store;
   KdKnnParams kp;
   kp.k = 100;
@@ -89,10 +94,7 @@ TEST(PathTracer, CornellEnergyMatchesFinalGatherOverDensePhotonMap) {
 TEST(Gatherer, ImagesAreBitIdenticalForOneAndTwoThreads) {
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);
-  PhotonParams php;
-  php.emitted = 50000;
-  php.progress = false;
-  auto photons = trace_photon_list(scene, tracer, php);
+  auto photons = quiet_photons(scene, tracer, 50000);
   KdKnnStore store;
   store.build(scene, photons, KdKnnParams{});
   for (RenderMode mode : {RenderMode::direct_visualization, RenderMode::final_gather}) {
@@ -126,11 +128,8 @@ static_assert(Tracer<OneRayAtATime> && !PacketTracer<OneRayAtATime> && PacketTra
 TEST(Gatherer, DirectVisualizationInPacketsEqualsOneRayAtATime) {
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);
-  PhotonParams php;
-  php.emitted = 50000;
-  php.progress = false;
   KdKnnStore store;
-  store.build(scene, trace_photon_list(scene, tracer, php), KdKnnParams{});
+  store.build(scene, quiet_photons(scene, tracer, 50000), KdKnnParams{});
   GatherParams gp;
   gp.mode = RenderMode::direct_visualization;
   gp.width = 37;  // partial 4x4 blocks and 16x16 tiles at the right and bottom
@@ -151,10 +150,7 @@ TEST(Gatherer, DirectVisualizationInPacketsEqualsOneRayAtATime) {
 TEST(Gatherer, DirectVisualizationEqualsEachPixelsOwnRayAndSingleQuery) {
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);
-  PhotonParams php;
-  php.emitted = 50000;
-  php.progress = false;
-  const PhotonList photons = trace_photon_list(scene, tracer, php);
+  const PhotonList photons = quiet_photons(scene, tracer, 50000);
   KdKnnStore knn;
   knn.build(scene, photons, KdKnnParams{});
   OctreeSplatStore octree;
