@@ -169,7 +169,11 @@ TEST(Gatherer, DirectVisualizationEqualsEachPixelsOwnRayAndSingleQuery) {
   cam.width = gp.width, cam.height = gp.height;
   cam.prepare();
   auto expect_per_pixel = [&](const auto& store) {
-    const Image img = render_gather(scene, tracer, store, gp);
+    GatherStats stats;
+    const Image img = render_gather(scene, tracer, store, gp, &stats);
+    // Queries counted exactly, and timed (one batch a tile: 9 tiles, tile 0's batch at least).
+    EXPECT_GT(stats.queries, static_cast<std::size_t>(gp.width * gp.height));
+    EXPECT_GT(stats.query_s, 0.0);
     std::size_t lit = 0;
     for (int y = 0; y < gp.height; ++y)
       for (int x = 0; x < gp.width; ++x) {

@@ -107,14 +107,16 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
     for (std::size_t tile = tb; tile < te; ++tile) {
       std::size_t queries = 0, timed = 0, sample_counter = 0;
       double ns = 0;
-      // Queries go to the store in batches (all gather hits of one pixel sample), so stores
-      // with a batch path overlap their memory latency; every 16th batch is timed.
+      // Queries go to the store in batches (all gather hits of one pixel sample, or a tile's
+      // primary hits), so stores with a batch path overlap their memory latency. Every 16th
+      // batch is timed, counted from the tile's index on, so a render of one batch a tile still
+      // times every 16th tile, and tile 0's first batch always.
       auto query = [&](const QueryPoint* pts, Rgb* out, std::size_t n) {
         if (recorded && p.record_every)
           for (std::size_t i = 0; i < n; ++i)
             if ((queries + i + 1) % p.record_every == 0) tile_records[tile].push_back(pts[i]);
         queries += n;
-        if ((++sample_counter & 15u) != 0) {
+        if (((tile + ++sample_counter) & 15u) != 1) {
           query_batch(store, pts, out, n);
           return;
         }
