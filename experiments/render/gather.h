@@ -135,8 +135,9 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
       if (p.mode == RenderMode::direct_visualization) {
         // The tile's 4x4 pixel blocks: each block's primary rays share the eye, so a packet
         // tracer traces them together; the whole tile's hits then go to the store as one batch.
-        // Tracing all blocks before querying keeps each side's code and data in cache, and gives
-        // a batching store up to 256 queries in flight: against a batch per block, the
+        // Tracing all blocks before querying lets the tracer and the store each run a stretch of
+        // their own (their code and data stay warm; this VM has no counters to confirm it) and
+        // gives a batching store up to 256 queries in flight: against a batch per block, the
         // visualization took 1.26x (octree descent), 1.33x (packed) and 1.11x (kd_precomputed)
         // as long (Figure 1, 2 threads, median per-round ratio of 21 interleaved rounds). The
         // queries go in the same order as per block.
