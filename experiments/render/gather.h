@@ -16,7 +16,6 @@
 // Queries are counted exactly; their time is measured on every 16th batch (two clock reads,
 // clock overhead subtracted) and scaled, so timing does not slow the loop it measures.
 #pragma once
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <vector>
@@ -77,7 +76,6 @@ Image render_gather(const Scene& scene, const T& tracer, const S& store, const G
   if (p.mode == RenderMode::final_gather) scene.require_lights();
   Image img(cam.width, cam.height);
   constexpr int kTile = 16;
-
   const int tiles_x = (cam.width + kTile - 1) / kTile, tiles_y = (cam.height + kTile - 1) / kTile;
   const std::size_t tiles = static_cast<std::size_t>(tiles_x) * tiles_y;
   std::vector<std::vector<QueryPoint>> tile_records(recorded ? tiles : 0);

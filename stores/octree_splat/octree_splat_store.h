@@ -154,9 +154,9 @@ class OctreeSplatStore {
   // Photons that reached no voxel (no surface of matching orientation in the filter): their
   // power is lost. Many suggest single-sided geometry lit from behind; try two_sided.
   std::size_t lost_photons() const { return lost_; }
-  // The indices j < m with out[j] >= 0, in order, into hit (room for m + 16): the splat's
-  // branch-free compaction (vector forms per ISA, splat_pass.cpp); public for its test.
-  static std::size_t compact_accepted(const float* out, std::size_t m, std::uint32_t* hit);
+  // The indices first <= j < m with out[j] >= 0, in order, into hit (room for m - first + 16):
+  // the splat's branch-free compaction (vector forms per ISA, splat_pass.cpp); public for its test.
+  static std::size_t compact_accepted(const float* out, std::size_t m, std::uint32_t* hit, std::size_t first = 0);
 
  private:
   struct Voxel {

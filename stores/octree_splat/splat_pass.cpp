@@ -69,9 +69,9 @@ struct OctreeSplatStore::SplatCandidates {
   // Listed by rows, the targets run in z order: z_start[k] is the first target with cz >= z_lo + k
   // (k = 0 .. z layers), so a photon scans only the targets of its own z range. Empty: unsorted.
   std::vector<std::uint32_t> z_start;
-  std::uint32_t z_lo = 0;
+  std::uint32_t z_lo = 0, z_hi = 0;
   void index_z(std::uint32_t lo, std::uint32_t hi) {
-    z_lo = lo;
+    z_lo = lo, z_hi = hi;
     z_start.resize(hi - lo + 2);
     std::size_t j = 0;
     for (std::uint32_t k = 0; k <= hi - lo + 1; ++k) {
@@ -85,8 +85,7 @@ struct OctreeSplatStore::SplatCandidates {
       b = 0, e = targets;
       return;
     }
-    const std::uint32_t last = z_lo + static_cast<std::uint32_t>(z_start.size()) - 2;
-    lo = std::max(lo, z_lo), hi = std::min(hi, last);
+    lo = std::max(lo, z_lo), hi = std::min(hi, z_hi);
     if (lo > hi) {
       b = e = 0;
       return;
@@ -212,14 +211,15 @@ constexpr std::array<std::uint64_t, 256> kSetBitPositions = [] {
 }  // namespace
 #endif
 
-// The indices j < m with out[j] >= 0, in order, into hit (room for m + 16). With AVX-512, 16
+// The indices first <= j < m with out[j] >= 0, in order, into hit (room for m - first + 16). With AVX-512, 16
 // at a time by a register compress (the scalar loop was a fifth of splat_one); the memory form
 // of the compress is microcoded on AMD and not used. With AVX2, 8 at a time by a table of the
 // 256 masks' set-bit positions.
-std::size_t OctreeSplatStore::compact_accepted(const float* out, std::size_t m, std::uint32_t* hit) {
-  std::size_t k = 0, j = 0;
+std::size_t OctreeSplatStore::compact_accepted(const float* out, std::size_t m, std::uint32_t* hit, std::size_t first) {
+  std::size_t k = 0, j = first;
 #if defined(__AVX512F__)
-  __m512i index = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  __m512i index = _mm512_add_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                   _mm512_set1_epi32(static_cast<int>(first)));
   for (; j + 16 <= m; j += 16) {
     const __mmask16 keep = _mm512_cmp_ps_mask(_mm512_loadu_ps(out + j), _mm512_setzero_ps(), _CMP_GE_OQ);
     _mm512_storeu_si512(hit + k, _mm512_maskz_compress_epi32(keep, index));
@@ -300,9 +300,7 @@ std::size_t OctreeSplatStore::splat_one(const SplatPhoton& p, const std::uint32_
   // Compact the accepted candidates without a branch, then splat them: the accept test's
   // outcome is data-dependent and would mispredict about once per candidate.
   std::uint32_t* __restrict hit = c.accepted.data();
-  std::size_t k = compact_accepted(out + b, e - b, hit);
-  if (b != 0)
-    for (std::size_t i = 0; i < k; ++i) hit[i] += static_cast<std::uint32_t>(b);
+  std::size_t k = compact_accepted(out, e, hit, b);
   if (occlusion_eps_ > 0.0f && k > 0) k = drop_occluded(p, lo, hi, c, k);
   const dvec3 power(p.power);
   std::size_t accepted = 0;
