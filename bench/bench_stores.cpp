@@ -3,8 +3,9 @@
 // points are the hit points of a small final gather, recorded in gather order. Each store is
 // built, then queried over all points on one thread, in each of several rounds (best kept).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
-//                [--only STORE,STORE] [--rounds N] [--list-stores] [--help]
+//                [--only STORE,STORE] [--rounds N] [--same-build] [--list-stores] [--help]
 // Every store is built and queried in each of N rounds (default 3), in turn; best times kept.
+// `--same-build` builds each store once and runs the N rounds' query passes over the kept stores.
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
 // points instead of recording (experiments/lib/query_points.h).
@@ -12,9 +13,11 @@
 // trace_s + build_s is the store's whole photon phase (see the column notes in results/README.md).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "experiments/lib/command_line.h"
 #include "experiments/lib/provenance.h"
@@ -42,6 +45,8 @@ struct Options {
   std::string save_queries, load_queries;  // recorded gather hits to / from a file
   std::string only;                        // comma-separated store names; empty: all
   int rounds = 3;                          // builds and query passes per store, interleaved; best kept
+  bool same_build = false;                 // each store built once, then `rounds` interleaved query passes
+  std::string ratio_to;                    // STORE/ENGINE the per-round ratios divide by; empty: the first row
 };
 
 constexpr std::uint64_t kPhotonSeed = 1;
@@ -138,6 +143,16 @@ std::vector<BenchVariant> selected_variants(const Options& opt) {
   return out;
 }
 
+// The row --ratio-to names (STORE/ENGINE, one of the selected), or the first row.
+std::size_t ratio_reference(const std::vector<BenchVariant>& selected, const std::string& name) {
+  if (name.empty()) return 0;
+  for (std::size_t i = 0; i < selected.size(); ++i)
+    if (selected[i].store + "/" + selected[i].engine == name) return i;
+  std::string valid;
+  for (const BenchVariant& v : selected) valid += (valid.empty() ? "" : ", ") + v.store + "/" + v.engine;
+  throw std::invalid_argument("--ratio-to: '" + name + "' is not a selected store/engine (selected: " + valid + ")");
+}
+
 // --voxelize: voxelization time of the scene at depths 8..11 on opt.threads threads (best of 3).
 int run_voxelize(const Options& opt) {
   Scene scene = load_scene(opt.scene);
@@ -159,6 +174,7 @@ int run_voxelize(const Options& opt) {
 
 int run_csv(const Options& opt) {
   const std::vector<BenchVariant> selected = selected_variants(opt);  // before the photons: a bad name fails at once
+  ratio_reference(selected, opt.ratio_to);
   Workload w = make_workload(opt);
   const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
   // ns_per_query is the store's faster path: one query at a time, or the gatherer's batches
@@ -166,36 +182,75 @@ int run_csv(const Options& opt) {
   // without a batch path loops over them, which may be slower than its plain loop.
   std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_single,ns_per_query_batched,"
               "trace_s,build_s,"
-              "memory_bytes,bytes_per_photon,threads,checksum,detail,commit,scene,seed\n");
+              "memory_bytes,bytes_per_photon,threads,checksum,rounds,builds,ratio_to,single_vs_ratio_to,batched_vs_ratio_to,"
+              "detail,commit,scene,seed\n");
   // Rounds over all stores in turn (this VM's speed drifts by tens of percent over minutes),
   // keeping each store's best build and best query times; rows printed after the last round.
+  // By default every round builds each store anew, so the build times are best-of-rounds too;
+  // but each build also places the store's memory anew, and on this VM that alone moved a
+  // store's best query time by up to 1.55x between processes. --same-build builds each store
+  // once and keeps all of them, then runs the rounds' query passes over them in turn, the order
+  // reversed every other round: query times of different stores are then compared on the same
+  // memory, interleaved (build_s is the one build's).
+  // Besides the best passes, each round's pass times: a ratio between two stores is taken in
+  // every round (both on the machine of that moment) and the rows give its median over rounds.
   struct Best {
     BuildStats build;
     double single = kInf, batched = kInf, checksum = 0;
+    std::vector<double> single_s, batched_s;  // round by round
   };
   const BuildContext ctx{opt.threads};
   std::vector<Best> best(selected.size());
-  for (int round = 0; round < std::max(1, opt.rounds); ++round)
+  std::vector<AnyStore> kept;
+  auto query_pass = [&](std::size_t i, auto& s) {
+    double checksum = 0, checksum_batched = 0;
+    best[i].single_s.push_back(time_queries(s, w.queries, checksum));
+    best[i].batched_s.push_back(time_batched(s, w.queries, checksum_batched));
+    best[i].single = std::min(best[i].single, best[i].single_s.back());
+    best[i].batched = std::min(best[i].batched, best[i].batched_s.back());
+    if (checksum_batched != checksum)
+      std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", selected[i].store.c_str());
+    best[i].checksum = checksum;
+  };
+  const int rounds = std::max(1, opt.rounds);
+  if (opt.same_build) {
     for (std::size_t i = 0; i < selected.size(); ++i) {
-      AnyStore store = selected[i].make();
-      with_store(store, [&](auto& s, auto& params) {
-        BuildStats b = s.build(w.scene, w.photons, params, ctx);
-        if (round == 0 || b.build_s < best[i].build.build_s) best[i].build = b;
-        double checksum = 0, checksum_batched = 0;
-        best[i].single = std::min(best[i].single, time_queries(s, w.queries, checksum));
-        best[i].batched = std::min(best[i].batched, time_batched(s, w.queries, checksum_batched));
-        if (checksum_batched != checksum)
-          std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", selected[i].store.c_str());
-        best[i].checksum = checksum;
-      });
+      kept.push_back(selected[i].make());
+      with_store(kept.back(), [&](auto& s, auto& params) { best[i].build = s.build(w.scene, w.photons, params, ctx); });
     }
+    for (int round = 0; round < rounds; ++round)
+      for (std::size_t k = 0; k < selected.size(); ++k) {
+        const std::size_t i = round % 2 == 0 ? k : selected.size() - 1 - k;
+        with_store(kept[i], [&](auto& s, auto&) { query_pass(i, s); });
+      }
+  } else {
+    for (int round = 0; round < rounds; ++round)
+      for (std::size_t i = 0; i < selected.size(); ++i) {
+        AnyStore store = selected[i].make();
+        with_store(store, [&](auto& s, auto& params) {
+          BuildStats b = s.build(w.scene, w.photons, params, ctx);
+          if (round == 0 || b.build_s < best[i].build.build_s) best[i].build = b;
+          query_pass(i, s);
+        });
+      }
+  }
+  const std::size_t ref = ratio_reference(selected, opt.ratio_to);
+  auto median_ratio = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    std::vector<double> r(a.size());
+    for (std::size_t k = 0; k < a.size(); ++k) r[k] = a[k] / b[k];
+    std::sort(r.begin(), r.end());
+    return r.size() % 2 ? r[r.size() / 2] : 0.5 * (r[r.size() / 2 - 1] + r[r.size() / 2]);
+  };
+  const std::string ref_name = selected[ref].store + "/" + selected[ref].engine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const BuildStats& b = best[i].build;
-    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%s,%s\n", selected[i].store.c_str(),
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%s,%s\n", selected[i].store.c_str(),
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
                 1e9 * std::min(best[i].single, best[i].batched) / w.queries.size(), 1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
-                opt.threads, best[i].checksum, b.detail.c_str(), stamp.c_str());
+                opt.threads, best[i].checksum, rounds, opt.same_build ? "once" : "every_round", ref_name.c_str(),
+                median_ratio(best[i].single_s, best[ref].single_s), median_ratio(best[i].batched_s, best[ref].batched_s),
+                b.detail.c_str(), stamp.c_str());
   }
   return 0;
 }
@@ -223,6 +278,10 @@ int main(int argc, char** argv) {
   app.add_option("--only", opt.only, "comma-separated store names (default: all)");
   app.add_option("--rounds", rounds, "build and query rounds per store, interleaved; best kept")
       ->check(integer_in(1, 1000))->capture_default_str();
+  app.add_flag("--same-build", opt.same_build,
+               "build each store once and keep all of them; the rounds are interleaved query passes (build_s: the one build)");
+  app.add_option("--ratio-to", opt.ratio_to,
+                 "STORE/ENGINE whose pass times the per-round ratio columns divide by (default: the first row)");
   app.add_option("--query-image", query_image, "side of the final gather that records the query points")
       ->check(integer_in(1, 4096))->capture_default_str();
   app.add_option("--save-queries", opt.save_queries, "write the recorded query points to FILE");

@@ -94,5 +94,40 @@ TEST(StoreRegistry, BenchStoresOnlyMeasuresTheNamedStoreAndRefusesUnknownNames) 
   EXPECT_NE(bad.err.find("unknown store 'no_such_store'"), std::string::npos) << bad.err;
 }
 
+// --same-build keeps one build of each store and interleaves only the query passes: the stores
+// and their answers must be those of the default mode, which rebuilds every round.
+TEST(StoreRegistry, BenchStoresSameBuildAnswersAsRebuildingEveryRound) {
+  const std::string dir = test::temp_dir();
+  const std::string small = " --csv --scene " + test::scene_path("cornell") +
+                            " --emitted 20000 --query-image 8 --rounds 2 --only fixed_radius,kd_precomputed";
+  const test::ToolResult rebuilt = test::run_tool("bench_stores", small, dir);
+  ASSERT_EQ(rebuilt.code, 0) << rebuilt.err;
+  const auto every = test::read_csv(dir + "/out.txt");
+  const test::ToolResult kept = test::run_tool("bench_stores", small + " --same-build --ratio-to fixed_radius/-", dir);
+  ASSERT_EQ(kept.code, 0) << kept.err;
+  const auto once = test::read_csv(dir + "/out.txt");
+  ASSERT_EQ(every.size(), 3u) << rebuilt.out;
+  ASSERT_EQ(once.size(), every.size()) << kept.out;
+  for (std::size_t r = 1; r < every.size(); ++r) {
+    for (const char* col : {"store", "engine", "photons_stored", "queries", "checksum", "memory_bytes", "rounds"})
+      EXPECT_EQ(once[r][test::column(once[0], col)], every[r][test::column(every[0], col)]) << col << " of row " << r;
+    EXPECT_EQ(every[r][test::column(every[0], "builds")], "every_round");
+    EXPECT_EQ(once[r][test::column(once[0], "builds")], "once");
+    EXPECT_GT(std::stod(once[r][test::column(once[0], "ns_per_query_single")]), 0.0);
+    EXPECT_EQ(once[r][test::column(once[0], "ratio_to")], "fixed_radius/-");
+  }
+  // Rows come in registry order (kd_precomputed first, the default ratio_to); a row's per-round
+  // ratio to itself is 1 in every round.
+  EXPECT_EQ(every[1][test::column(every[0], "ratio_to")], "kd_precomputed/own");
+  EXPECT_EQ(std::stod(every[1][test::column(every[0], "single_vs_ratio_to")]), 1.0);
+  ASSERT_EQ(once[2][test::column(once[0], "store")], "fixed_radius");
+  EXPECT_EQ(std::stod(once[2][test::column(once[0], "single_vs_ratio_to")]), 1.0);
+  EXPECT_EQ(std::stod(once[2][test::column(once[0], "batched_vs_ratio_to")]), 1.0);
+  EXPECT_NE(std::stod(once[1][test::column(once[0], "single_vs_ratio_to")]), 1.0);
+  const test::ToolResult bad = test::run_tool("bench_stores", small + " --ratio-to kd_precomputed/nosuch", dir);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--ratio-to: 'kd_precomputed/nosuch' is not a selected store/engine"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace octgi
