@@ -29,10 +29,60 @@
 // answers at once (1024^2, 2 threads, the table's build included) ran 1.16x and 1.13x faster
 // (median per-round ratio, two processes of 15 interleaved rounds).
 #pragma once
+#include <cstddef>
+
 #include "tracer/accel/kdtree.h"
 #include "tracer/accel/ray_packet.h"
 
 namespace octgi {
+
+namespace detail {
+// Up to kRayLanes rays into lanes (structure of arrays): origin, direction, tmin and tmax. Unused
+// lanes get a harmless ray (they stay out of every mask).
+inline void load_ray_lanes(const Ray* rays, int n, RayLanes& out, raypacket::rfloat& tmax) {
+  using namespace raypacket;
+#if defined(__AVX2__) && !defined(__AVX512F__)
+  // A Ray is eight floats, one 256-bit row; eight rows transposed in registers give the eight
+  // fields' lanes. Field by field through stack arrays, each vector load of eight scalar stores
+  // missed store forwarding: the visualization with a store that answers at once ran 1.05x
+  // faster this way (1024^2, 1 and 2 threads, median per-round ratio of 21 interleaved rounds).
+  static_assert(sizeof(Ray) == 32 && offsetof(Ray, dir) == 12 && offsetof(Ray, tmin) == 24 && offsetof(Ray, tmax) == 28);
+  const __m256 unused = _mm256_setr_ps(0, 0, 0, 1, 1, 1, 0, 0);
+  for (int h = 0; h < 2; ++h) {
+    __m256 r[8];
+    for (int i = 0; i < 8; ++i)
+      r[i] = 8 * h + i < n ? _mm256_loadu_ps(reinterpret_cast<const float*>(rays + 8 * h + i)) : unused;
+    const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+    const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+    const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+    const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+    const __m256 s0 = _mm256_shuffle_ps(t0, t2, 0x44), s1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    const __m256 s2 = _mm256_shuffle_ps(t1, t3, 0x44), s3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    const __m256 s4 = _mm256_shuffle_ps(t4, t6, 0x44), s5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+    const __m256 s6 = _mm256_shuffle_ps(t5, t7, 0x44), s7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+    // Field f of rows 0-3 in the low 128 bits, of rows 4-7 in the high.
+    const __m256 field[8] = {_mm256_permute2f128_ps(s0, s4, 0x20), _mm256_permute2f128_ps(s1, s5, 0x20),
+                             _mm256_permute2f128_ps(s2, s6, 0x20), _mm256_permute2f128_ps(s3, s7, 0x20),
+                             _mm256_permute2f128_ps(s0, s4, 0x31), _mm256_permute2f128_ps(s1, s5, 0x31),
+                             _mm256_permute2f128_ps(s2, s6, 0x31), _mm256_permute2f128_ps(s3, s7, 0x31)};
+    auto put = [h](rfloat& v, __m256 x) { (h == 0 ? v.lo : v.hi) = static_cast<half_float>(x); };
+    for (int a = 0; a < 3; ++a) put(out.o[a], field[a]), put(out.d[a], field[3 + a]);
+    put(out.tmin, field[6]);
+    put(tmax, field[7]);
+  }
+#else
+  alignas(64) float o[3][kRayLanes], d[3][kRayLanes], tmin[kRayLanes], t_max[kRayLanes];
+  for (int l = 0; l < kRayLanes; ++l) {
+    const Ray r = l < n ? rays[l] : Ray{vec3(0.0f), vec3(1.0f), 0.0f, 0.0f};
+    for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a];
+    t_max[l] = r.tmax, tmin[l] = r.tmin;
+  }
+  for (int a = 0; a < 3; ++a) out.o[a] = load(o[a]), out.d[a] = load(d[a]);
+  out.tmin = load(tmin);
+  tmax = load(t_max);
+#endif
+}
+}  // namespace detail
 
 template <class Test>
 void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n, const EyeWindows* eye) const {
@@ -43,22 +93,22 @@ void KdTree<Test>::intersect_packet(const Ray* rays, Hit* hits, int n, const Eye
 template <class Test>
 void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n, const EyeWindows* eye) const {
   using namespace raypacket;
+  RayLanes lanes_in;
+  rfloat tmax_in;
+  detail::load_ray_lanes(rays, n, lanes_in, tmax_in);
+  // The lane-by-lane leaf test (a test without a packet form) reads the rays as scalars.
   alignas(64) float o[3][kRayLanes], d[3][kRayLanes], tmin[kRayLanes];
-  alignas(64) float hit_t[kRayLanes];
-  for (int l = 0; l < kRayLanes; ++l) {
-    // Unused lanes get a harmless ray and stay out of every mask.
-    const Ray r = l < n ? rays[l] : Ray{vec3(0.0f), vec3(1.0f), 0.0f, 0.0f};
-    for (int a = 0; a < 3; ++a) o[a][l] = r.origin[a], d[a][l] = r.dir[a];
-    hit_t[l] = r.tmax, tmin[l] = r.tmin;
+  if constexpr (!kTriangleAgainstPacket) {
+    for (int a = 0; a < 3; ++a) store(o[a], lanes_in.o[a]), store(d[a], lanes_in.d[a]);
+    store(tmin, lanes_in.tmin);
   }
   unsigned live = (1u << n) - 1u;  // n <= kRayLanes <= 16
-  const RayLanes lanes_in{{load(o[0]), load(o[1]), load(o[2])}, {load(d[0]), load(d[1]), load(d[2])}, load(tmin)};
   const rfloat* O = lanes_in.o;
   const rfloat* D = lanes_in.d;
   // Lane by lane the scalar 1 / d (IEEE division is correctly rounded either way), in six
   // vector divisions instead of 48 scalar ones.
   const rfloat INV[3] = {1.0f / D[0], 1.0f / D[1], 1.0f / D[2]};
-  HitLanes hit{load(hit_t), rfloat{}, rfloat{}, broadcast_int(static_cast<std::int32_t>(kNoPrim))};
+  HitLanes hit{tmax_in, rfloat{}, rfloat{}, broadcast_int(static_cast<std::int32_t>(kNoPrim))};
   // traverse's clip to the scene box for all lanes at once (the same operations lane by lane).
   rfloat t0 = lanes_in.tmin, t1 = hit.t;
   rint inside = lanes(live);
