@@ -174,7 +174,7 @@ int run_voxelize(const Options& opt) {
 
 int run_csv(const Options& opt) {
   const std::vector<BenchVariant> selected = selected_variants(opt);  // before the photons: a bad name fails at once
-  ratio_reference(selected, opt.ratio_to);
+  const std::size_t ref = ratio_reference(selected, opt.ratio_to);
   Workload w = make_workload(opt);
   const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
   // ns_per_query is the store's faster path: one query at a time, or the gatherer's batches
@@ -192,31 +192,29 @@ int run_csv(const Options& opt) {
   // once and keeps all of them, then runs the rounds' query passes over them in turn, the order
   // reversed every other round: query times of different stores are then compared on the same
   // memory, interleaved (build_s is the one build's).
-  // Besides the best passes, each round's pass times: a ratio between two stores is taken in
-  // every round (both on the machine of that moment) and the rows give its median over rounds.
-  struct Best {
+  // Each round's pass times: a row gives its best, and the median over rounds of its ratio to
+  // the ratio_to row's pass of the same round (both on the machine of that moment).
+  struct StorePasses {
     BuildStats build;
-    double single = kInf, batched = kInf, checksum = 0;
+    double checksum = 0;
     std::vector<double> single_s, batched_s;  // round by round
   };
   const BuildContext ctx{opt.threads};
-  std::vector<Best> best(selected.size());
+  std::vector<StorePasses> passes(selected.size());
   std::vector<AnyStore> kept;
   auto query_pass = [&](std::size_t i, auto& s) {
     double checksum = 0, checksum_batched = 0;
-    best[i].single_s.push_back(time_queries(s, w.queries, checksum));
-    best[i].batched_s.push_back(time_batched(s, w.queries, checksum_batched));
-    best[i].single = std::min(best[i].single, best[i].single_s.back());
-    best[i].batched = std::min(best[i].batched, best[i].batched_s.back());
+    passes[i].single_s.push_back(time_queries(s, w.queries, checksum));
+    passes[i].batched_s.push_back(time_batched(s, w.queries, checksum_batched));
     if (checksum_batched != checksum)
       std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", selected[i].store.c_str());
-    best[i].checksum = checksum;
+    passes[i].checksum = checksum;
   };
   const int rounds = std::max(1, opt.rounds);
   if (opt.same_build) {
     for (std::size_t i = 0; i < selected.size(); ++i) {
       kept.push_back(selected[i].make());
-      with_store(kept.back(), [&](auto& s, auto& params) { best[i].build = s.build(w.scene, w.photons, params, ctx); });
+      with_store(kept.back(), [&](auto& s, auto& params) { passes[i].build = s.build(w.scene, w.photons, params, ctx); });
     }
     for (int round = 0; round < rounds; ++round)
       for (std::size_t k = 0; k < selected.size(); ++k) {
@@ -229,12 +227,11 @@ int run_csv(const Options& opt) {
         AnyStore store = selected[i].make();
         with_store(store, [&](auto& s, auto& params) {
           BuildStats b = s.build(w.scene, w.photons, params, ctx);
-          if (round == 0 || b.build_s < best[i].build.build_s) best[i].build = b;
+          if (round == 0 || b.build_s < passes[i].build.build_s) passes[i].build = b;
           query_pass(i, s);
         });
       }
   }
-  const std::size_t ref = ratio_reference(selected, opt.ratio_to);
   auto median_ratio = [&](const std::vector<double>& a, const std::vector<double>& b) {
     std::vector<double> r(a.size());
     for (std::size_t k = 0; k < a.size(); ++k) r[k] = a[k] / b[k];
@@ -243,13 +240,15 @@ int run_csv(const Options& opt) {
   };
   const std::string ref_name = selected[ref].store + "/" + selected[ref].engine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
-    const BuildStats& b = best[i].build;
+    const BuildStats& b = passes[i].build;
+    const double single = *std::min_element(passes[i].single_s.begin(), passes[i].single_s.end());
+    const double batched = *std::min_element(passes[i].batched_s.begin(), passes[i].batched_s.end());
     std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%s,%s\n", selected[i].store.c_str(),
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
-                1e9 * std::min(best[i].single, best[i].batched) / w.queries.size(), 1e9 * best[i].single / w.queries.size(), 1e9 * best[i].batched / w.queries.size(), w.photon_stats.seconds,
+                1e9 * std::min(single, batched) / w.queries.size(), 1e9 * single / w.queries.size(), 1e9 * batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
-                opt.threads, best[i].checksum, rounds, opt.same_build ? "once" : "every_round", ref_name.c_str(),
-                median_ratio(best[i].single_s, best[ref].single_s), median_ratio(best[i].batched_s, best[ref].batched_s),
+                opt.threads, passes[i].checksum, rounds, opt.same_build ? "once" : "every_round", ref_name.c_str(),
+                median_ratio(passes[i].single_s, passes[ref].single_s), median_ratio(passes[i].batched_s, passes[ref].batched_s),
                 b.detail.c_str(), stamp.c_str());
   }
   return 0;

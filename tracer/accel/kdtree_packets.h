@@ -96,12 +96,6 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n, const EyeW
   RayLanes lanes_in;
   rfloat tmax_in;
   detail::load_ray_lanes(rays, n, lanes_in, tmax_in);
-  // The lane-by-lane leaf test (a test without a packet form) reads the rays as scalars.
-  alignas(64) float o[3][kRayLanes], d[3][kRayLanes], tmin[kRayLanes];
-  if constexpr (!kTriangleAgainstPacket) {
-    for (int a = 0; a < 3; ++a) store(o[a], lanes_in.o[a]), store(d[a], lanes_in.d[a]);
-    store(tmin, lanes_in.tmin);
-  }
   unsigned live = (1u << n) - 1u;  // n <= kRayLanes <= 16
   const rfloat* O = lanes_in.o;
   const rfloat* D = lanes_in.d;
@@ -187,9 +181,9 @@ void KdTree<Test>::intersect_lanes(const Ray* rays, Hit* hits, int n, const EyeW
       } else {
         for (unsigned m = active; m != 0; m &= m - 1) {
           const int l = __builtin_ctz(m);
-          const float ol[3] = {o[0][l], o[1][l], o[2][l]}, dl[3] = {d[0][l], d[1][l], d[2][l]};
+          const float ol[3] = {O[0][l], O[1][l], O[2][l]}, dl[3] = {D[0][l], D[1][l], D[2][l]};
           Hit h{hit.t[l], static_cast<std::uint32_t>(hit.prim[l]), hit.u[l], hit.v[l]};
-          for (std::uint32_t i = 0; i < count; ++i) Test::intersect(rec[i], ol, dl, tmin[l], h);
+          for (std::uint32_t i = 0; i < count; ++i) Test::intersect(rec[i], ol, dl, lanes_in.tmin[l], h);
           set_lane(hit.t, l, h.t), set_lane(hit.u, l, h.u), set_lane(hit.v, l, h.v);
           set_lane(hit.prim, l, static_cast<std::int32_t>(h.prim));
         }
