@@ -442,9 +442,10 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   const int rshift = octree_.depth() - level;
   const std::uint32_t rside = 1u << level;
   const std::size_t regions = static_cast<std::size_t>(rside) * rside * rside;
-  const RegionLists lists = list_by_region(n, regions, [&](std::size_t i, auto&& f) {
+  // By value: list_by_region's workers then read these from their own frames.
+  const RegionLists lists = list_by_region(n, regions, [photons, rshift, rside, &octree = octree_](std::size_t i, auto&& f) {
     std::uint32_t lo[3], hi[3];
-    if (!octree_.range_of(photons[i].position, photons[i].h, lo, hi)) return;
+    if (!octree.range_of(photons[i].position, photons[i].h, lo, hi)) return;
     for (std::uint32_t z = lo[2] >> rshift; z <= hi[2] >> rshift; ++z)
       for (std::uint32_t y = lo[1] >> rshift; y <= hi[1] >> rshift; ++y)
         for (std::uint32_t x = lo[0] >> rshift; x <= hi[0] >> rshift; ++x) f((z * rside + y) * rside + x);

@@ -125,11 +125,14 @@ PhotonStats trace_photons(const Scene& scene, const T& tracer, const PhotonParam
     const std::size_t count = std::min(wave, chunks - first);
     parallel_for(count, threads, 1, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t c = b; c < e; ++c) {
-        auto& buf = buffers[c];
+        // Traced into a list object in this worker's frame, its storage moved in and out:
+        // neighbouring buffers' objects share cache lines, and every photon's push_back
+        // writes the list's end pointer.
+        PhotonList buf = std::move(buffers[c]);
         buf.clear();
-        capped[c] = 0;
         const std::size_t lo = (first + c) * p.chunk, hi = std::min(p.emitted, lo + p.chunk);
         capped[c] = trace_photon_chunk(scene, tracer, lo, hi, p, buf);
+        buffers[c] = std::move(buf);
         if (p.progress) progress.add(hi - lo);
       }
     });
