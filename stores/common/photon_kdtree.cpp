@@ -17,9 +17,18 @@ std::size_t left_size(std::size_t n) {
   return (half - 1) + std::min(last, half);
 }
 
+// A point with its input index, partitioned in place: the median selection reads contiguous
+// 16-byte entries instead of gathering positions through an index array (a cache miss per
+// comparison once the subsets outgrow the caches). The order, coordinate then index, is total,
+// so each subset's median and the sets either side of it are those of the indirect build: the
+// same tree.
+struct Entry {
+  vec3 p;
+  std::uint32_t index;
+};
+
 struct Builder {
-  const big_vector<vec3>& pts;
-  big_vector<std::uint32_t>& idx;
+  big_vector<Entry>& work;
   big_vector<std::uint32_t>& order;
   big_vector<std::uint32_t>& axis;
 
@@ -27,14 +36,13 @@ struct Builder {
     while (lo < hi) {
       const std::size_t n = hi - lo;
       Aabb box;
-      for (std::size_t i = lo; i < hi; ++i) box.extend(pts[idx[i]]);
+      for (std::size_t i = lo; i < hi; ++i) box.extend(work[i].p);
       const int a = box.longest_axis();
       const std::size_t m = lo + left_size(n);
-      std::nth_element(idx.begin() + lo, idx.begin() + m, idx.begin() + hi,
-                       [&](std::uint32_t x, std::uint32_t y) {
-                         return pts[x][a] < pts[y][a] || (pts[x][a] == pts[y][a] && x < y);
-                       });
-      order[heap] = idx[m];
+      std::nth_element(work.begin() + lo, work.begin() + m, work.begin() + hi, [a](const Entry& x, const Entry& y) {
+        return x.p[a] < y.p[a] || (x.p[a] == y.p[a] && x.index < y.index);
+      });
+      order[heap] = work[m].index;
       axis[heap] = static_cast<std::uint32_t>(a);
       if (spare_threads > 0 && n > 100000) {
         std::thread left([&, lo, m, heap, spare_threads] { run(lo, m, 2 * heap + 1, spare_threads / 2); });
@@ -53,9 +61,10 @@ struct Builder {
 
 big_vector<std::uint32_t> PhotonKdTree::build(const big_vector<vec3>& points, int threads) {
   const std::size_t n = points.size();
-  big_vector<std::uint32_t> idx(n), order(n), axis(n);
-  for (std::size_t i = 0; i < n; ++i) idx[i] = static_cast<std::uint32_t>(i);
-  Builder{points, idx, order, axis}.run(0, n, 0, threads - 1);
+  big_vector<std::uint32_t> order(n), axis(n);
+  big_vector<Entry> work(n);
+  for (std::size_t i = 0; i < n; ++i) work[i] = Entry{points[i], static_cast<std::uint32_t>(i)};
+  Builder{work, order, axis}.run(0, n, 0, threads - 1);
   nodes_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const vec3& p = points[order[i]];
