@@ -127,26 +127,28 @@ void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
     sorted.resize(batch.size());
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
     const int bits = 3 * octree_.depth();
-    auto code_of = [&](const SplatPhoton& p) {
+    auto code_of = [&octree = octree_](const SplatPhoton& p) {
       std::uint32_t c[3] = {0, 0, 0};
-      octree_.cell_of(p.position, c);
+      octree.cell_of(p.position, c);
       return VoxelOctree::morton(c[0], c[1], c[2]);
     };
     if (bits + 32 <= 64) {
       // The keys and the gather on all threads (each item on its own: the same result for any
-      // thread count); on one thread they were a tenth of a 2-thread splat pass.
+      // thread count); on one thread they were a tenth of a 2-thread splat pass. The workers
+      // take the arrays' addresses by value: read through references into this frame, where
+      // the calling thread runs worker 0, they would share its cache lines (region_lists.h).
       constexpr std::size_t kChunk = std::size_t{1} << 14;
       scratch_vector<std::uint64_t> keys(batch.size());  // written in full below: no zero fill
-      parallel_for(batch.size(), threads_, kChunk, [&](std::size_t b, std::size_t e, int) {
-        for (std::size_t i = b; i < e; ++i) keys[i] = code_of(batch[i]) << 32 | i;
+      parallel_for(batch.size(), threads_, kChunk, [code_of, in = batch.data(), out = keys.data()](std::size_t b, std::size_t e, int) {
+        for (std::size_t i = b; i < e; ++i) out[i] = code_of(in[i]) << 32 | i;
       });
       radix_sort_bits(keys, 32, 32 + bits);
       // Gather in that order; the order is known ahead, so prefetch hides the random reads.
       constexpr std::size_t kAhead = 16;
-      parallel_for(keys.size(), threads_, kChunk, [&](std::size_t b, std::size_t e, int) {
+      parallel_for(keys.size(), threads_, kChunk, [in = batch.data(), order = keys.data(), out = sorted.data()](std::size_t b, std::size_t e, int) {
         for (std::size_t i = b; i < e; ++i) {
-          if (i + kAhead < e) __builtin_prefetch(&batch[keys[i + kAhead] & 0xffffffffu]);
-          copy(i, keys[i] & 0xffffffffu);
+          if (i + kAhead < e) __builtin_prefetch(&in[order[i + kAhead] & 0xffffffffu]);
+          out[i] = in[order[i] & 0xffffffffu];
         }
       });
     } else {

@@ -402,13 +402,16 @@ int OctreeSplatStore::region_level(const SplatPhoton* photons, std::size_t n) co
   // Photons per region at the finest level, counted per thread (integers: any thread count sums
   // the same counts), then merged.
   std::vector<std::vector<std::uint32_t>> count(static_cast<std::size_t>(threads));
-  parallel_for(n, threads, std::size_t{1} << 14, [&](std::size_t b, std::size_t e, int t) {
+  // By value: read through references into this frame, where the calling thread runs worker 0,
+  // these would share its cache lines (region_lists.h).
+  parallel_for(n, threads, std::size_t{1} << 14, [&count, &octree = octree_, photons, bins, drop = 3 * (depth - finest)](
+                                                     std::size_t b, std::size_t e, int t) {
     std::vector<std::uint32_t>& c = count[static_cast<std::size_t>(t)];
     if (c.empty()) c.assign(bins, 0);
+    std::uint32_t* bin = c.data();
     for (std::size_t i = b; i < e; ++i) {
       std::uint32_t cell[3];
-      if (octree_.cell_of(photons[i].position, cell))
-        ++c[VoxelOctree::morton(cell[0], cell[1], cell[2]) >> (3 * (depth - finest))];
+      if (octree.cell_of(photons[i].position, cell)) ++bin[VoxelOctree::morton(cell[0], cell[1], cell[2]) >> drop];
     }
   });
   std::vector<std::uint64_t> total(bins, 0);  // Morton order: a region at level L is a run of bins
