@@ -32,10 +32,11 @@ RegionLists list_by_region(std::size_t items, std::size_t regions, ForEachRegion
   const std::size_t blocks = threads > 1 ? std::clamp<std::size_t>((items + 4095) / 4096, 1, 4 * static_cast<std::size_t>(threads)) : 1;
   const std::size_t per = (items + blocks - 1) / blocks;
   std::vector<std::uint32_t> count(blocks * regions, 0);  // block b's items in region r: count[b * regions + r]
-  // Each worker reads its own copies of the functor, the sizes and the array pointers. Read
-  // through references, they sit in the caller's frame, where the calling thread runs worker 0
-  // and keeps writing its spills, so the other workers' reads missed: Figure 1's splat passes
-  // listed their 1.5M photons (2 threads) in 93 ms that way, in 28-32 ms with the copies.
+  // Each worker takes copies of the functor, the sizes and the array pointers rather than
+  // references into the caller's frame, where the calling thread runs worker 0 (parallel_for
+  // inlines it there) and writes its own spills (most likely the lines' sharing is what cost):
+  // Figure 1's splat passes listed their 1.5M photons (2 threads) in 93 ms by reference, in
+  // 28-32 ms with the copies.
   parallel_for(blocks, threads, 1, [each = for_each_region, counts = count.data(), per, items, regions](std::size_t bb, std::size_t be, int) mutable {
     for (std::size_t b = bb; b < be; ++b) {
       std::uint32_t* block_counts = counts + b * regions;
