@@ -32,18 +32,25 @@ RegionLists list_by_region(std::size_t items, std::size_t regions, ForEachRegion
   const std::size_t blocks = threads > 1 ? std::clamp<std::size_t>((items + 4095) / 4096, 1, 4 * static_cast<std::size_t>(threads)) : 1;
   const std::size_t per = (items + blocks - 1) / blocks;
   std::vector<std::uint32_t> count(blocks * regions, 0);  // block b's items in region r: count[b * regions + r]
-  // Each worker takes copies of the functor, the sizes and the array pointers rather than
-  // references into the caller's frame, where the calling thread runs worker 0 (parallel_for
-  // inlines it there) and writes its own spills (most likely the lines' sharing is what cost):
-  // Figure 1's splat passes listed their 1.5M photons (2 threads) in 93 ms by reference, in
-  // 28-32 ms with the copies.
-  parallel_for(blocks, threads, 1, [each = for_each_region, counts = count.data(), per, items, regions](std::size_t bb, std::size_t be, int) mutable {
-    for (std::size_t b = bb; b < be; ++b) {
-      std::uint32_t* block_counts = counts + b * regions;
-      for (std::size_t i = b * per, e = std::min(items, (b + 1) * per); i < e; ++i)
-        each(static_cast<std::uint32_t>(i), [block_counts](std::size_t r) { ++block_counts[r]; });
-    }
-  });
+  // Both passes walk the blocks alike: visit(slots, item, r) for every region r of every item,
+  // slots being the item's block's row of count. Each worker takes copies of the functor, the
+  // sizes and the array pointers rather than references into the caller's frame, where the
+  // calling thread runs worker 0 (parallel_for inlines it there) and writes its own spills
+  // (most likely the lines' sharing is what cost): Figure 1's splat passes listed their 1.5M
+  // photons (2 threads) in 93 ms by reference, in 28-32 ms with the copies.
+  auto each_block = [&](auto visit) {
+    parallel_for(blocks, threads, 1, [each = for_each_region, visit, counts = count.data(), per, items, regions](
+                                          std::size_t bb, std::size_t be, int) mutable {
+      for (std::size_t b = bb; b < be; ++b) {
+        std::uint32_t* slots = counts + b * regions;
+        for (std::size_t i = b * per, e = std::min(items, (b + 1) * per); i < e; ++i) {
+          const auto item = static_cast<std::uint32_t>(i);
+          each(item, [&visit, slots, item](std::size_t r) { visit(slots, item, r); });
+        }
+      }
+    });
+  };
+  each_block([](std::uint32_t* slots, std::uint32_t, std::size_t r) { ++slots[r]; });
   for (std::size_t r = 0; r < regions; ++r) {
     std::uint32_t at = l.start[r];
     for (std::size_t b = 0; b < blocks; ++b) {
@@ -54,16 +61,7 @@ RegionLists list_by_region(std::size_t items, std::size_t regions, ForEachRegion
     l.start[r + 1] = at;
   }
   l.members.resize(l.start[regions]);
-  parallel_for(blocks, threads, 1, [each = for_each_region, counts = count.data(), members = l.members.data(), per, items, regions](
-                                        std::size_t bb, std::size_t be, int) mutable {
-    for (std::size_t b = bb; b < be; ++b) {
-      std::uint32_t* next_slot = counts + b * regions;
-      for (std::size_t i = b * per, e = std::min(items, (b + 1) * per); i < e; ++i) {
-        const auto item = static_cast<std::uint32_t>(i);
-        each(item, [next_slot, members, item](std::size_t r) { members[next_slot[r]++] = item; });
-      }
-    }
-  });
+  each_block([members = l.members.data()](std::uint32_t* slots, std::uint32_t item, std::size_t r) { members[slots[r]++] = item; });
   return l;
 }
 

@@ -122,7 +122,6 @@ float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
 void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
   auto t0 = std::chrono::steady_clock::now();
   scratch_vector<SplatPhoton>& sorted = splat_scratch_;  // resized without a fill: the gather writes it all
-  auto copy = [&](std::size_t to, std::size_t from) { sorted[to] = batch[from]; };
   if (params_.sort_photons) {
     sorted.resize(batch.size());
     // Morton order of the photon's leaf cell, ties by batch position: deterministic.
@@ -135,8 +134,8 @@ void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
     if (bits + 32 <= 64) {
       // The keys and the gather on all threads (each item on its own: the same result for any
       // thread count); on one thread they were a tenth of a 2-thread splat pass. The workers
-      // take the arrays' addresses by value: read through references into this frame, where
-      // the calling thread runs worker 0, they would share its cache lines (region_lists.h).
+      // take the arrays' addresses by value, not references into this frame, where the calling
+      // thread runs worker 0 (why: region_lists.h).
       constexpr std::size_t kChunk = std::size_t{1} << 14;
       scratch_vector<std::uint64_t> keys(batch.size());  // written in full below: no zero fill
       parallel_for(batch.size(), threads_, kChunk, [code_of, in = batch.data(), out = keys.data()](std::size_t b, std::size_t e, int) {
@@ -155,7 +154,7 @@ void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
       std::vector<std::pair<std::uint64_t, std::uint32_t>> wide(batch.size());
       for (std::uint32_t i = 0; i < batch.size(); ++i) wide[i] = {code_of(batch[i]), i};
       std::sort(wide.begin(), wide.end());
-      for (std::size_t i = 0; i < wide.size(); ++i) copy(i, wide[i].second);
+      for (std::size_t i = 0; i < wide.size(); ++i) sorted[i] = batch[wide[i].second];
     }
     splat_photons(sorted.data(), sorted.size());
   } else {

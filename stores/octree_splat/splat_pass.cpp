@@ -402,8 +402,8 @@ int OctreeSplatStore::region_level(const SplatPhoton* photons, std::size_t n) co
   // Photons per region at the finest level, counted per thread (integers: any thread count sums
   // the same counts), then merged.
   std::vector<std::vector<std::uint32_t>> count(static_cast<std::size_t>(threads));
-  // By value: read through references into this frame, where the calling thread runs worker 0,
-  // these would share its cache lines (region_lists.h).
+  // By value, not references into this frame, where the calling thread runs worker 0 (why:
+  // region_lists.h).
   parallel_for(n, threads, std::size_t{1} << 14, [&count, &octree = octree_, photons, bins, drop = 3 * (depth - finest)](
                                                      std::size_t b, std::size_t e, int t) {
     std::vector<std::uint32_t>& c = count[static_cast<std::size_t>(t)];
