@@ -1,7 +1,7 @@
 // radix_sort_bits (stores/common/radix_sort.h): for every field width its digit split meets
 // (one pass, equal digits of up to 12 bits, a short last digit), the order of a comparison sort
 // of (code, index) keys, with codes repeated so stability decides ties, and bits outside the
-// field ignored.
+// field ignored; the same order on any thread count.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,6 +43,23 @@ TEST(RadixSort, IgnoresBitsBelowTheField) {
   });
   radix_sort_bits(keys, 8, 20);
   EXPECT_TRUE(keys == expected);
+}
+
+TEST(RadixSort, KeepsTheStableOrderOnEveryThreadCount) {
+  // Enough keys for several blocks (one per thread, at least 2^16 keys each), not a multiple of
+  // the block count; a narrow field with noise below it, so only stability orders the ties.
+  constexpr std::size_t kKeys = 300001;
+  Pcg32 rng(7, 1);
+  big_vector<std::uint64_t> input(kKeys);
+  for (std::size_t i = 0; i < kKeys; ++i)
+    input[i] = static_cast<std::uint64_t>(rng.next_u32() & 0x3ffu) << 32 | (static_cast<std::uint64_t>(rng.next_u32()) & 0xffffffffu);
+  big_vector<std::uint64_t> expected = input;
+  std::stable_sort(expected.begin(), expected.end(), [](std::uint64_t a, std::uint64_t b) { return (a >> 32) < (b >> 32); });
+  for (int threads : {1, 2, 3, 4}) {
+    big_vector<std::uint64_t> keys = input;
+    radix_sort_bits(keys, 32, 42, threads);
+    EXPECT_TRUE(keys == expected) << threads << " threads";
+  }
 }
 
 }  // namespace

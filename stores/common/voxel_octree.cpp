@@ -112,17 +112,20 @@ struct alignas(64) ChunkOut {
 };
 
 // Leaf cells a triangle of area A and perimeter L covers at voxel side s: about
-// 2A/s^2 + 2L/s + 1 (the 2 covers tilted planes). Per triangle, into cells; returns the sum.
-double estimate_cells(const Scene& scene, double s, std::vector<float>& cells) {
-  double estimate = 0;
+// 2A/s^2 + 2L/s + 1 (the 2 covers tilted planes). Per triangle, into cells (on all threads);
+// returns the sum, taken in triangle order (the same for any thread count).
+double estimate_cells(const Scene& scene, double s, std::vector<float>& cells, int threads) {
   cells.resize(scene.triangles.size());
-  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
-    const Triangle& t = scene.triangles[i];
-    const double area = 0.5 * glm::length(glm::cross(dvec3(t.v1 - t.v0), dvec3(t.v2 - t.v0)));
-    const double perim = glm::length(dvec3(t.v1 - t.v0)) + glm::length(dvec3(t.v2 - t.v1)) + glm::length(dvec3(t.v0 - t.v2));
-    cells[i] = static_cast<float>(2.0 * area / (s * s) + 2.0 * perim / s + 1.0);
-    estimate += cells[i];
-  }
+  parallel_for(cells.size(), threads, std::size_t{1} << 14, [tris = scene.triangles.data(), out = cells.data(), s](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Triangle& t = tris[i];
+      const double area = 0.5 * glm::length(glm::cross(dvec3(t.v1 - t.v0), dvec3(t.v2 - t.v0)));
+      const double perim = glm::length(dvec3(t.v1 - t.v0)) + glm::length(dvec3(t.v2 - t.v1)) + glm::length(dvec3(t.v0 - t.v2));
+      out[i] = static_cast<float>(2.0 * area / (s * s) + 2.0 * perim / s + 1.0);
+    }
+  });
+  double estimate = 0;
+  for (const float c : cells) estimate += c;
   return estimate;
 }
 
@@ -138,14 +141,14 @@ void check_memory_budget(double estimated_cells, int depth) {
 }
 
 // Chunk c takes regions [split[c], split[c + 1]): contiguous runs balanced by expected cells.
-std::vector<std::size_t> balance_chunks(const std::vector<double>& region_work, double total, int threads) {
+std::vector<std::size_t> balance_chunks(const std::vector<double>& region_work, double total, std::size_t chunks) {
   const std::size_t regions = region_work.size();
-  std::vector<std::size_t> split(threads + 1, regions);
+  std::vector<std::size_t> split(chunks + 1, regions);
   split[0] = 0;
   double work = 0;
-  for (std::size_t r = 0, c = 1; r < regions && c < static_cast<std::size_t>(threads); ++r) {
+  for (std::size_t r = 0, c = 1; r < regions && c < chunks; ++r) {
     work += region_work[r];
-    while (c < static_cast<std::size_t>(threads) && work >= total * static_cast<double>(c) / threads) split[c++] = r + 1;
+    while (c < chunks && work >= total * static_cast<double>(c) / static_cast<double>(chunks)) split[c++] = r + 1;
   }
   return split;
 }
@@ -247,7 +250,7 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   fit_cube(scene, params.depth);
   const Geometry g{origin_, cube_side_, depth_, voxel_side_, std::cos(glm::radians(45.0f))};
   std::vector<float> tri_cells;  // per triangle, to balance the threads
-  const double estimate = estimate_cells(scene, voxel_side_, tri_cells);
+  const double estimate = estimate_cells(scene, voxel_side_, tri_cells, threads);
   check_memory_budget(estimate, depth_);
 
   // 1. Regions: the cells at level R, numbered in Morton order (so concatenating them keeps the
@@ -255,54 +258,73 @@ VoxelizeStats VoxelOctree::build(const Scene& scene, const VoxelizeParams& param
   const int region_level = std::min(depth_, 3);
   const int rshift = depth_ - region_level;
   const std::size_t regions = std::size_t{1} << (3 * region_level);
-  const std::vector<std::array<std::uint32_t, 6>> tri_range = triangle_leaf_ranges(scene);
-  auto for_each_region_of = [&](std::size_t i, auto&& f) {
-    const std::array<std::uint32_t, 6>& lh = tri_range[i];
+  const std::vector<std::array<std::uint32_t, 6>> tri_range = triangle_leaf_ranges(scene, threads);
+  // By value: list_by_region's workers then read these from their own frames (region_lists.h).
+  auto for_each_region_of = [ranges = tri_range.data(), rshift](std::size_t i, auto&& f) {
+    const std::array<std::uint32_t, 6>& lh = ranges[i];
     for (std::uint32_t z = lh[2] >> rshift; z <= lh[5] >> rshift; ++z)
       for (std::uint32_t y = lh[1] >> rshift; y <= lh[4] >> rshift; ++y)
         for (std::uint32_t x = lh[0] >> rshift; x <= lh[3] >> rshift; ++x) f(static_cast<std::size_t>(morton(x, y, z)));
   };
-  const RegionLists region_tris = list_by_region(scene.triangles.size(), regions, for_each_region_of);
+  const RegionLists region_tris = list_by_region(scene.triangles.size(), regions, for_each_region_of, threads);
   // Expected work per region: each triangle's cell estimate shared evenly among its regions
-  // (the work is cells, not triangles: a wall of two triangles outweighs a bunny).
+  // (the work is cells, not triangles: a wall of two triangles outweighs a bunny), summed per
+  // region over its list, in triangle order.
   std::vector<double> region_work(regions, 0.0);
-  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
-    double touched = 1.0;
-    for (int a = 0; a < 3; ++a) touched *= static_cast<double>((tri_range[i][3 + a] >> rshift) - (tri_range[i][a] >> rshift) + 1);
-    const double share = tri_cells[i] / touched;
-    for_each_region_of(i, [&](std::size_t r) { region_work[r] += share; });
-  }
+  parallel_for(regions, threads, 8, [&region_tris, work = region_work.data(), ranges = tri_range.data(), cells = tri_cells.data(), rshift](std::size_t b, std::size_t e, int) {
+    for (std::size_t r = b; r < e; ++r) {
+      double sum = 0;
+      for (std::uint32_t k = region_tris.start[r]; k < region_tris.start[r + 1]; ++k) {
+        const std::uint32_t i = region_tris.members[k];
+        double touched = 1.0;
+        for (int a = 0; a < 3; ++a) touched *= static_cast<double>((ranges[i][3 + a] >> rshift) - (ranges[i][a] >> rshift) + 1);
+        sum += cells[i] / touched;
+      }
+      work[r] = sum;
+    }
+  });
 
   // 2. Per region, voxels into one growing buffer per chunk of regions (huge pages: per-region
   // vectors would fault in 4 KiB pages, which costs more than the voxelization on this kind of
-  // VM). A chunk is a contiguous run of regions balanced by expected cells, one per thread, so
-  // the chunk buffers concatenate in region order by appending to the first.
-  std::vector<ChunkOut> chunk_out(threads);
-  const std::vector<std::size_t> split = balance_chunks(region_work, estimate, threads);
+  // VM). A chunk is a contiguous run of regions balanced by expected cells, four per thread,
+  // handed out as threads come free: one chunk per thread left the threads 5-35 ms apart on
+  // Figure 1's 100 ms. The chunk buffers then concatenate in region order by appending to the
+  // first.
+  const std::size_t chunks = threads > 1 ? 4 * static_cast<std::size_t>(threads) : 1;
+  std::vector<ChunkOut> chunk_out(chunks);
+  const std::vector<std::size_t> split = balance_chunks(region_work, estimate, chunks);
   {  // sized from the estimate, so the buffers rarely regrow (each regrowth is fresh memory);
      // the first takes everything in the end (reserved, untouched pages cost nothing)
     const std::size_t sides = params.two_sided ? 2 : 1;
-    for (int c = 0; c < threads; ++c) {
-      const std::size_t n = static_cast<std::size_t>(1.25 * estimate / (c == 0 ? 1 : threads)) + 1024;
+    for (std::size_t c = 0; c < chunks; ++c) {
+      double work = 0;
+      for (std::size_t r = split[c]; r < split[c + 1]; ++r) work += region_work[r];
+      const std::size_t n = static_cast<std::size_t>(1.25 * (c == 0 ? estimate : work)) + 1024;
       chunk_out[c].cells.reserve(n);
       chunk_out[c].counts.reserve(n);
       chunk_out[c].normals.reserve(n * sides);
       chunk_out[c].points.reserve(n * sides);
     }
   }
-  parallel_for(threads, threads, 1, [&](std::size_t cb, std::size_t ce, int) {
-    big_vector<Pair> pairs;  // on this thread's stack: vectors side by side would share a cache line
+  // Per thread, on its own cache lines: the pair and key buffers are reused chunk to chunk.
+  struct alignas(64) Scratch {
+    big_vector<Pair> pairs;
     big_vector<std::uint64_t> keys;
+  };
+  std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
+  parallel_for(chunks, threads, 1, [&](std::size_t cb, std::size_t ce, int t) {
+    Scratch& own = scratch[static_cast<std::size_t>(t)];
     for (std::size_t chunk = cb; chunk < ce; ++chunk)
       for (std::size_t r = split[chunk]; r < split[chunk + 1]; ++r)
         if (!region_tris.empty(r))
           voxelize_region(scene, g, params.two_sided, region_level, r, region_tris.members.data() + region_tris.start[r],
-                          region_tris.start[r + 1] - region_tris.start[r], tri_range, pairs, keys, chunk_out[chunk]);
+                          region_tris.start[r + 1] - region_tris.start[r], tri_range, own.pairs, own.keys, chunk_out[chunk]);
   });
+  scratch.clear();
 
   // 3. Concatenate in region order, which is Morton order.
   ChunkOut& all = chunk_out[0];
-  for (int c = 1; c < threads; ++c) {
+  for (std::size_t c = 1; c < chunks; ++c) {
     ChunkOut& o = chunk_out[c];
     all.cells.insert(all.cells.end(), o.cells.begin(), o.cells.end());
     all.counts.insert(all.counts.end(), o.counts.begin(), o.counts.end());
@@ -350,19 +372,20 @@ void VoxelOctree::fit_cube(const Scene& scene, int depth) {
 
 // Each triangle's leaf range (lo xyz, hi xyz) of its bounds padded by 1e-5 voxel, computed once:
 // the region passes and the SAT descent share it.
-std::vector<std::array<std::uint32_t, 6>> VoxelOctree::triangle_leaf_ranges(const Scene& scene) const {
-  const float pad = 1e-5f * voxel_side_;
-  const float lim = static_cast<float>((1u << depth_) - 1);
+std::vector<std::array<std::uint32_t, 6>> VoxelOctree::triangle_leaf_ranges(const Scene& scene, int threads) const {
   std::vector<std::array<std::uint32_t, 6>> range(scene.triangles.size());
-  for (std::size_t i = 0; i < scene.triangles.size(); ++i) {
-    const Triangle& t = scene.triangles[i];
-    Aabb tb;
-    tb.extend(t.v0), tb.extend(t.v1), tb.extend(t.v2);
-    for (int a = 0; a < 3; ++a) {
-      range[i][a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.lo[a] - pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
-      range[i][3 + a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.hi[a] + pad - origin_[a]) * inv_voxel_side_), 0.0f, lim));
+  parallel_for(range.size(), threads, std::size_t{1} << 14, [tris = scene.triangles.data(), out = range.data(), pad = 1e-5f * voxel_side_,
+                                                            lim = static_cast<float>((1u << depth_) - 1), o = origin_, inv = inv_voxel_side_](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Triangle& t = tris[i];
+      Aabb tb;
+      tb.extend(t.v0), tb.extend(t.v1), tb.extend(t.v2);
+      for (int a = 0; a < 3; ++a) {
+        out[i][a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.lo[a] - pad - o[a]) * inv), 0.0f, lim));
+        out[i][3 + a] = static_cast<std::uint32_t>(std::clamp(std::floor((tb.hi[a] + pad - o[a]) * inv), 0.0f, lim));
+      }
     }
-  }
+  });
   return range;
 }
 

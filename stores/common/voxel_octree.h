@@ -246,7 +246,7 @@ class VoxelOctree {
 
  private:
   void fit_cube(const Scene& scene, int depth);
-  std::vector<std::array<std::uint32_t, 6>> triangle_leaf_ranges(const Scene& scene) const;
+  std::vector<std::array<std::uint32_t, 6>> triangle_leaf_ranges(const Scene& scene, int threads) const;
   void build_blocks(const big_vector<std::uint64_t>& cell_code, const big_vector<std::uint8_t>& counts);
   void build_top_table();
 

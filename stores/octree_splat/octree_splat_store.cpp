@@ -141,7 +141,7 @@ void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
       parallel_for(batch.size(), threads_, kChunk, [code_of, in = batch.data(), out = keys.data()](std::size_t b, std::size_t e, int) {
         for (std::size_t i = b; i < e; ++i) out[i] = code_of(in[i]) << 32 | i;
       });
-      radix_sort_bits(keys, 32, 32 + bits);
+      radix_sort_bits(keys, 32, 32 + bits, threads_);
       // Gather in that order; the order is known ahead, so prefetch hides the random reads.
       constexpr std::size_t kAhead = 16;
       parallel_for(keys.size(), threads_, kChunk, [in = batch.data(), order = keys.data(), out = sorted.data()](std::size_t b, std::size_t e, int) {

@@ -79,14 +79,21 @@ struct RegionRows {
   template <class F>
   void for_each_slice(const std::uint32_t blo[3], const std::uint32_t bhi[3], F&& f) const {
     std::uint32_t run_begin = 0, run_end = 0;
+    // Most rows of a surface's box are empty: the row loop is kept to plain locals (with y
+    // counted alongside the pointer, g++ kept it in a stack slot, a store-to-load chain per row
+    // that was a fifth of splat_region's own time).
+    const std::uint32_t rows_per_layer = bhi[1] - blo[1] + 1;
+    const std::uint32_t* const table = row_start.data();
+    const std::uint32_t* const xs = cx.data();
+    const std::uint32_t x_lo = blo[0], x_hi = bhi[0];
     for (std::uint32_t z = blo[2]; z <= bhi[2]; ++z) {
-      const std::uint32_t* row = &row_start[(z - lo[2]) * side + (blo[1] - lo[1])];
-      for (std::uint32_t y = blo[1]; y <= bhi[1]; ++y, ++row) {
+      const std::uint32_t* row = table + static_cast<std::size_t>(z - lo[2]) * side + (blo[1] - lo[1]);
+      for (const std::uint32_t* const end = row + rows_per_layer; row != end; ++row) {
         std::uint32_t b = row[0], e = row[1];
         if (b == e) continue;
         if (e - b > kWholeRow) {
-          b = static_cast<std::uint32_t>(std::lower_bound(cx.begin() + b, cx.begin() + e, blo[0]) - cx.begin());
-          e = static_cast<std::uint32_t>(std::upper_bound(cx.begin() + b, cx.begin() + e, bhi[0]) - cx.begin());
+          b = static_cast<std::uint32_t>(std::lower_bound(xs + b, xs + e, x_lo) - xs);
+          e = static_cast<std::uint32_t>(std::upper_bound(xs + b, xs + e, x_hi) - xs);
           if (b == e) continue;
         }
         if (b != run_end) {
