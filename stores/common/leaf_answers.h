@@ -210,8 +210,10 @@ class LeafAnswers {
     return false;
   }
   // Leaves in leaf order, each cell's voxels along its probe sequence. The homes are random
-  // lines of a table far larger than the caches: the addresses are listed first and each home is
-  // requested kAhead leaves before it is filled (the fill order, and so the table, unchanged).
+  // lines of a table far larger than the caches: each home is requested kAhead leaves before it
+  // is filled (the fill order, and so the table, unchanged), the leaves in between held in a
+  // ring, not listed first in an array of all leaves (24 bytes a leaf of fresh memory, which on
+  // this kind of VM cost more than the walk: Figure 1's listing took 10-14 ms of the 38).
   template <class Voxel>
   bool fill(const VoxelOctree& octree, Voxel& voxel, bool keep_unlit, std::size_t lines) {
     line_bits_ = std::countr_zero(lines);
@@ -221,16 +223,7 @@ class LeafAnswers {
       Address home;
       std::uint32_t first, count;
     };
-    big_vector<Leaf> leaves;
-    leaves.reserve(octree.voxel_count());
-    const std::uint32_t top = (1u << depth_) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
-    octree.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t count, const std::uint32_t* c) {
-      leaves.push_back(Leaf{address_of(c), first, count});
-    });
-    constexpr std::size_t kAhead = 16;
-    for (std::size_t i = 0; i < leaves.size(); ++i) {
-      if (i + kAhead < leaves.size()) __builtin_prefetch(&lines_[leaves[i + kAhead].home.line], 1);
-      const Leaf& leaf = leaves[i];
+    auto place = [&](const Leaf& leaf) {
       std::size_t line = leaf.home.line;
       std::uint32_t spill = 0;
       for (std::uint32_t k = 0; k < leaf.count; ++k) {  // in leaf order along the probe sequence
@@ -245,8 +238,22 @@ class LeafAnswers {
         const int j = static_cast<int>(std::find(l.tag, l.tag + kSlots, kEmpty) - l.tag);
         put(l, j, leaf.home.tag | (spill << kTagBits), normal, irradiance);
       }
-    }
-    return true;
+      return true;
+    };
+    constexpr std::size_t kAhead = 16;
+    Leaf ring[kAhead];
+    std::size_t walked = 0;
+    bool placed = true;
+    const std::uint32_t top = (1u << depth_) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
+    octree.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t count, const std::uint32_t* c) {
+      const Leaf leaf{address_of(c), first, count};
+      __builtin_prefetch(&lines_[leaf.home.line], 1);
+      Leaf& slot = ring[walked++ % kAhead];
+      if (walked > kAhead && placed) placed = place(slot);  // the leaf kAhead before this one
+      slot = leaf;
+    });
+    for (std::size_t i = walked > kAhead ? walked - kAhead : 0; i < walked && placed; ++i) placed = place(ring[i % kAhead]);
+    return placed;
   }
   void put(Line& l, int j, std::uint32_t tag, const vec3& normal, const Rgb& irradiance) const {
     l.tag[j] = tag;
