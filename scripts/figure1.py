@@ -4,7 +4,7 @@ side by side, each captioned with its photon phase and visualization times (and 
 import os
 import sys
 
-from octgi_results import by_round, median, read_rows, round_ratios
+from octgi_results import by_round, detail, median, photon_phase, photon_phase_paper, read_rows, round_ratios
 
 import matplotlib
 
@@ -31,9 +31,6 @@ def main():
         return 1
     fig, axes = plt.subplots(1, len(wanted), figsize=(6 * len(wanted), 6.9), dpi=150)
     titles = {"kd_precomputed": "kd-tree: trace, balance, precompute at 1/4", "octree_splat": "octree texture: trace and splat"}
-    def phase(r):
-        return float(r["trace_s"]) + float(r["build_s"])
-
     def title(r):
         if r["store"] == "octree_splat" and (r.get("param_index") or "octree") != "octree":
             return f"octree texture, {r['param_index']} index (not the paper's): trace and splat"
@@ -43,8 +40,13 @@ def main():
         ax.imshow(mpimg.imread(os.path.join(run_dir, r["image"])))
         ax.set_axis_off()
         same = [rs[i] for rs in rounds if i < len(rs)]  # this run in every round
-        caption = (f"{title(r)}\nphoton phase {median([phase(x) for x in same]):.2f} s (trace "
-                   f"{median([float(x['trace_s']) for x in same]):.2f} + build {median([float(x['build_s']) for x in same]):.2f}), "
+        # The paper's photon phase (voxelizing apart, as it gives its 3.5 s apart), then the
+        # voxelizing itself.
+        voxelize = median([detail(x, "voxelize_s") or 0.0 for x in same])
+        caption = (f"{title(r)}\nphoton phase {median([photon_phase_paper(x) for x in same]):.2f} s (trace "
+                   f"{median([float(x['trace_s']) for x in same]):.2f} + build "
+                   f"{median([float(x['build_s']) - (detail(x, 'voxelize_s') or 0.0) for x in same]):.2f})"
+                   f"{f'; voxelizing {voxelize:.2f} s apart' if voxelize > 0 else ''}\n"
                    f"visualization {median([float(x['render_s']) for x in same]):.3f} s"
                    f"{f' (medians of {len(same)} rounds)' if len(same) > 1 else ''}\n"
                    f"{int(r['photons_emitted']):,} emitted, {int(r['photons_stored']):,} stored, "
@@ -56,11 +58,13 @@ def main():
         if r["store"] != "octree_splat":
             continue
         octree = lambda rs, i=i: rs[i] if i < len(rs) else None  # noqa: E731
-        photon = round_ratios(rows, kd, octree, phase)
+        photon = round_ratios(rows, kd, octree, photon_phase_paper)
+        whole = round_ratios(rows, kd, octree, photon_phase)
         visual = round_ratios(rows, kd, octree, lambda x: float(x["render_s"]))
         if len(photon) > 1:
             spread += (f"\nkd / octree ({r.get('param_index') or 'octree'} index) per round: photon phase "
-                       f"{', '.join(f'{x:.2f}' for x in photon)} (median {median(photon):.2f}), visualization "
+                       f"{', '.join(f'{x:.2f}' for x in photon)} (median {median(photon):.2f}; voxelizing counted in: "
+                       f"median {median(whole):.2f}), visualization "
                        f"{', '.join(f'{x:.2f}' for x in visual)} (median {median(visual):.2f})")
     fig.suptitle(f"Figure 1 ({wanted[0]['width']}x{wanted[0]['height']}, {wanted[0]['scene']}, commit {wanted[0]['commit']}, "
                  f"{wanted[0]['machine']}, {wanted[0]['threads']} threads){spread}", fontsize=9)

@@ -72,6 +72,19 @@ def detail(row, key):
     return None if value is None else float(value)
 
 
+def photon_phase(row):
+    """A run's photon phase in seconds, all of it: photon tracing (trace_s) plus the store's
+    build (build_s), which for octree_splat includes voxelizing the scene."""
+    return float(row["trace_s"]) + float(row["build_s"])
+
+
+def photon_phase_paper(row):
+    """The photon phase as the paper's Figure 1 times it: trace and splat for the octree, with
+    voxelizing (the scene's geometry alone, no photon) timed apart, as the paper gives its 3.5 s
+    apart from the 59.5 s; the kd-tree's trace, balance and precompute are all of its phase."""
+    return photon_phase(row) - (detail(row, "voxelize_s") or 0.0)
+
+
 def param(row, name):
     """A store parameter of a row as a number: its param_<name> column (every parameter has one,
     defaults included). Rows written before those columns existed carry only the packed

@@ -6,7 +6,8 @@ import os
 import sys
 
 from octgi_results import (bootstrap_time_to_error, by_round, compare_intervals, configurations, depth_sweep_points,
-                           front_of_means, incomplete_mark, mean_ci, median, read_rows, round_ratios, run_time)
+                           front_of_means, incomplete_mark, mean_ci, median, photon_phase, photon_phase_paper, read_rows,
+                           round_ratios, run_time)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RES = os.path.join(ROOT, "results")
@@ -135,27 +136,35 @@ def main():
             def over_rounds(store_of, value):
                 return median([value(x) for x in (store_of(rs) for rs in by_round(fig)) if x is not None])
 
-            def phase(r):
-                return float(r["trace_s"]) + float(r["build_s"])
-
             def ratio_text(values):
                 if len(values) == 1:
                     return f"{values[0]:.2f}x"
                 return f"{median(values):.2f}x (median of {len(values)} rounds; {min(values):.2f}-{max(values):.2f})"
 
-            pk, po = over_rounds(first_kd, phase), over_rounds(first_oc, phase)
-            add("Figure 1 photon phase, kd-tree (trace, balance, precompute 1/4) vs octree (trace, splat)",
-                "182.7 s vs 59.5 s (3.07x)", f"{pk:.2f} s vs {po:.2f} s",
-                ratio_text(round_ratios(fig, first_kd, first_oc, phase)), "figure1/runs.csv")
+            # The paper times trace and splat (59.5 s) and gives voxelizing apart (3.5 s): its 3.07x
+            # compares like with like only with the voxelization apart, so that row does; the next
+            # row counts the voxelization in, against the paper's figures summed the same way.
+            pk, po = over_rounds(first_kd, photon_phase_paper), over_rounds(first_oc, photon_phase_paper)
+            add("Figure 1 photon phase, kd-tree (trace, balance, precompute 1/4) vs octree (trace, splat; "
+                "voxelizing timed apart, as the paper's)", "182.7 s vs 59.5 s (3.07x)", f"{pk:.2f} s vs {po:.2f} s",
+                ratio_text(round_ratios(fig, first_kd, first_oc, photon_phase_paper)), "figure1/runs.csv")
+            pa = over_rounds(first_oc, photon_phase)
+            add("Figure 1 photon phase with the octree's voxelizing counted in", "182.7 s vs 59.5 + 3.5 s (2.90x)",
+                f"{pk:.2f} s vs {pa:.2f} s", ratio_text(round_ratios(fig, first_kd, first_oc, photon_phase)),
+                "figure1/runs.csv")
             render = lambda r: float(r["render_s"])  # noqa: E731
             rk, ro = over_rounds(first_kd, render), over_rounds(first_oc, render)
             add("Figure 1 direct visualization time", "5.2 s vs 1.54 s (3.4x)", f"{rk:.3f} s vs {ro:.3f} s",
                 ratio_text(round_ratios(fig, first_kd, first_oc, render)), "figure1/runs.csv")
             packed = octree_with("packed")
             if packed(fig):
-                pp, rp = over_rounds(packed, phase), over_rounds(packed, render)
-                add("Figure 1 photon phase, kd-tree vs octree with the packed index (not the paper's)", "-",
-                    f"{pk:.2f} s vs {pp:.2f} s", ratio_text(round_ratios(fig, first_kd, packed, phase)), "figure1/runs.csv")
+                pp, rp = over_rounds(packed, photon_phase_paper), over_rounds(packed, render)
+                add("Figure 1 photon phase, kd-tree vs octree with the packed index (not the paper's; voxelizing apart)",
+                    "-", f"{pk:.2f} s vs {pp:.2f} s", ratio_text(round_ratios(fig, first_kd, packed, photon_phase_paper)),
+                    "figure1/runs.csv")
+                add("Figure 1 photon phase, kd-tree vs octree with the packed index, voxelizing counted in", "-",
+                    f"{pk:.2f} s vs {over_rounds(packed, photon_phase):.2f} s",
+                    ratio_text(round_ratios(fig, first_kd, packed, photon_phase)), "figure1/runs.csv")
                 add("Figure 1 direct visualization time, kd-tree vs octree with the packed index", "-",
                     f"{rk:.3f} s vs {rp:.3f} s", ratio_text(round_ratios(fig, first_kd, packed, render)), "figure1/runs.csv")
             query = lambda r: float(r["ns_per_query"])  # noqa: E731
@@ -207,10 +216,10 @@ def main():
                     a, b = float(pre[col]), float(r[col])
                     add(f"Query at recorded gather hits, kd_precomputed vs octree_splat {r['engine']}, {label}, 1 thread",
                         "> 10x", f"{a:.0f} ns vs {b:.0f} ns", f"{a / b:.1f}x", "bench/stores.csv")
-                pk = float(pre["trace_s"]) + float(pre["build_s"])
-                po = float(r["trace_s"]) + float(r["build_s"])
-                add(f"Photon phase on ~3M stored photons, 1 thread, octree {r['engine']}", "3.07x", f"{pk:.2f} s vs {po:.2f} s",
-                    f"{pk / po:.2f}x", "bench/stores.csv")
+                pk, po, pv = photon_phase_paper(pre), photon_phase_paper(r), photon_phase(r)
+                add(f"Photon phase on ~3M stored photons, 1 thread, octree {r['engine']} (voxelizing apart; "
+                    f"counted in: {pv:.2f} s, {pk / pv:.2f}x)", "3.07x", f"{pk:.2f} s vs {po:.2f} s", f"{pk / po:.2f}x",
+                    "bench/stores.csv")
     else:
         missing("Query speed at recorded gather hits", "> 10x", "bench/stores.csv")
 

@@ -14,6 +14,18 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import octgi_results as R  # noqa: E402
 
 
+class PhotonPhase(unittest.TestCase):
+    """Figure 1's photon phase: all of it, and the paper's way, with voxelizing timed apart."""
+
+    def test_paper_phase_leaves_out_only_the_voxelization(self):
+        octree = {"trace_s": "0.3", "build_s": "0.4", "detail": "voxelize_s=0.1;splat_s=0.28"}
+        kd = {"trace_s": "0.3", "build_s": "2.0", "detail": "balance_s=0.4;precompute_s=1.5"}
+        self.assertAlmostEqual(R.photon_phase(octree), 0.7)
+        self.assertAlmostEqual(R.photon_phase_paper(octree), 0.6)
+        self.assertAlmostEqual(R.photon_phase(kd), 2.3)
+        self.assertAlmostEqual(R.photon_phase_paper(kd), 2.3)  # nothing of the kd-tree's is set apart
+
+
 class IncompleteSweeps(unittest.TestCase):
     """A folder with runs.incomplete (a killed or failed sweep) is never read as a result."""
 
