@@ -64,10 +64,12 @@ void OctreeSplatStore::add_photons(const PhotonList& batch) {
   if (!adaptive && pending_.capacity() < kStreamBatch) pending_.reserve(kStreamBatch + kStreamBatch / 4);
   const std::size_t at = pending_.size();
   pending_.resize(at + batch.size());
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    const Photon& p = batch[i];
-    pending_[at + i] = SplatPhoton{p.position, p.incident, p.power, h_};
-  }
+  // On all threads: the tracer calls this between its waves, with the other threads idle, and a
+  // serial copy (with its first touches of the buffer) took 11-38 ms of Figure 1's photon phase.
+  // By value, not references into this frame (why: region_lists.h).
+  parallel_for(batch.size(), threads_, std::size_t{1} << 14, [in = batch.data(), out = pending_.data() + at, h = h_](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) out[i] = SplatPhoton{in[i].position, in[i].incident, in[i].power, h};
+  });
   splat_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // filter = adaptive: the widths need the whole map's density, so it splats at finish.
   if (!adaptive && pending_.size() >= kStreamBatch) {
@@ -92,7 +94,7 @@ std::size_t OctreeSplatStore::pilot_cell(const vec3& p) const {
   return pilot_cell(c);
 }
 
-void OctreeSplatStore::adaptive_widths(big_vector<SplatPhoton>& photons) {
+void OctreeSplatStore::adaptive_widths(scratch_vector<SplatPhoton>& photons) {
   pilot_shift_ = std::min(4, octree_.depth());
   const std::size_t side = std::size_t{1} << (octree_.depth() - pilot_shift_), cells = side * side * side;
   std::vector<double> voxels(cells, 0.0), count(cells, 0.0);
@@ -119,7 +121,7 @@ float OctreeSplatStore::kernel_radius_at(const vec3& x) const {
   return octree_.cell_of(x, c) ? pilot_h_[pilot_cell(c)] : h_;
 }
 
-void OctreeSplatStore::splat_batch(const big_vector<SplatPhoton>& batch) {
+void OctreeSplatStore::splat_batch(const scratch_vector<SplatPhoton>& batch) {
   auto t0 = std::chrono::steady_clock::now();
   scratch_vector<SplatPhoton>& sorted = splat_scratch_;  // resized without a fill: the gather writes it all
   if (params_.sort_photons) {
@@ -172,7 +174,7 @@ BuildStats OctreeSplatStore::finish() {
     }
     splat_batch(pending_);
   }
-  big_vector<SplatPhoton>().swap(pending_);
+  scratch_vector<SplatPhoton>().swap(pending_);
   auto t0 = std::chrono::steady_clock::now();
   if (params_.crease == "plane" && params_.crease_coverage) renormalize_crease_coverage();
   const vec3* normals = octree_.normals().data();

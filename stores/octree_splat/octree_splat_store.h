@@ -180,8 +180,8 @@ class OctreeSplatStore {
     float h2_loose;
   };
   void splat_photons(const SplatPhoton* photons, std::size_t n);
-  void splat_batch(const big_vector<SplatPhoton>& batch);
-  void adaptive_widths(big_vector<SplatPhoton>& photons);
+  void splat_batch(const scratch_vector<SplatPhoton>& batch);
+  void adaptive_widths(scratch_vector<SplatPhoton>& photons);
   std::size_t pilot_cell(const vec3& p) const;
   std::size_t pilot_cell(const std::uint32_t c[3]) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
@@ -241,7 +241,7 @@ class OctreeSplatStore {
   static constexpr std::size_t kStreamBatch = std::size_t{1} << 19;  // photons per splat pass when streaming
   // Photons not yet splatted, already in the splat's 40 bytes (filter = adaptive: all of them,
   // until the pilot count sets their h).
-  big_vector<SplatPhoton> pending_;
+  scratch_vector<SplatPhoton> pending_;  // resized without a fill: add_photons writes it all
   std::vector<float> pilot_h_;              // filter = adaptive: kernel radius per pilot cell
   int pilot_shift_ = 0;                     // pilot cells are 2^pilot_shift_ leaves wide
   float h_ = 1.0f, query_cos_ = 0.7f;
