@@ -263,11 +263,10 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);
   PhotonParams pp;
-  pp.emitted = 200000;
+  pp.emitted = 400000;  // about 1M stored: the stream splats them in two passes (checked below)
   pp.chunk = 4000;
   pp.progress = false;
   auto photons = trace_photon_list(scene, tracer, pp);
-  ASSERT_GT(photons.size(), std::size_t{1} << 18);  // the stream splats in more than one pass
   for (const char* occlusion : {"off", "planes"}) {
   SCOPED_TRACE(occlusion);
   OctreeSplatParams p;
@@ -287,7 +286,11 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
   });
   ASSERT_EQ(seen.size(), photons.size());
   EXPECT_EQ(0, std::memcmp(seen.data(), photons.data(), seen.size() * sizeof(Photon)));
-  streamed.finish();
+  const std::string detail = streamed.finish().detail;
+  // The stream splats in more than one pass (so the passes' seams are what is compared).
+  const std::size_t at = detail.find("splat_passes=");
+  ASSERT_NE(at, std::string::npos) << detail;
+  EXPECT_GE(std::stoul(detail.substr(at + 13)), 2u) << detail;
   for (std::size_t v = 0; v < a.voxel_count(); ++v) {
     const Rgb x = a.voxel_irradiance(v), y = streamed.voxel_irradiance(v);
     ASSERT_NEAR(x.r, y.r, 1e-6f * std::max(x.r, 1e-6f));  // only the summation order differs

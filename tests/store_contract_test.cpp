@@ -7,8 +7,9 @@
 //     at this photon count, its noise is the largest);
 //   point light over a plane (200 points within 2 heights of the light's foot): the same bounds;
 //   batch queries (query_batch) bit-identical to single queries;
-//   1 and 2 build threads bit-identical answers; a streaming store's batch-by-batch build
-//     bit-identical to its list build;
+//   1 and 2 build threads bit-identical answers; a streaming store's chunk-by-chunk build
+//     bit-identical to its list build (the furnace's photons fit one octree_splat stream pass;
+//     across passes the sums differ by rounding only: OctreeHardCases.SplatsAreBitIdentical...);
 //   the declared defaults pass their own ranges, and --describe lists every parameter.
 #include <gtest/gtest.h>
 

@@ -41,7 +41,7 @@ VoxelizeStats OctreeSplatStore::prepare(const Scene& scene, const Params& params
   plane_tol2_ = params.crease == "plane" ? 0.25f * octree_.voxel_side() * octree_.voxel_side() : kInf;
   occlusion_eps_ = params.occlusion == "planes" ? 0.05f * octree_.voxel_side() : 0.0f;
   splat_s_ = 0;
-  photons_ = splats_ = lost_ = 0;
+  photons_ = splats_ = lost_ = passes_ = 0;
   pending_.clear();
   pilot_h_.clear();
   prepare_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -196,7 +196,7 @@ BuildStats OctreeSplatStore::finish() {
   s.memory_bytes = memory_bytes();
   s.detail = "voxelize_s=" + std::to_string(vox_stats_.seconds) + ";prepare_s=" + std::to_string(prepare_s_) + ";finish_s=" + std::to_string(finish_s) + ";splat_s=" + std::to_string(splat_s_) +
              ";voxels=" + std::to_string(vox_stats_.voxels) + ";nodes=" + std::to_string(vox_stats_.nodes) +
-             ";leaves=" + std::to_string(vox_stats_.leaves) + ";splats=" + std::to_string(splats_) + ";lost_photons=" + std::to_string(lost_) +
+             ";leaves=" + std::to_string(vox_stats_.leaves) + ";splats=" + std::to_string(splats_) + ";lost_photons=" + std::to_string(lost_) + ";splat_passes=" + std::to_string(passes_) +
              ";filter_radius=" + std::to_string(h_) + ";voxel_side=" + std::to_string(octree_.voxel_side()) +
              ";splat_accum_bytes=" + std::to_string(accum_bytes);
   return s;

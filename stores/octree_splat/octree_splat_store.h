@@ -248,7 +248,7 @@ class OctreeSplatStore {
   float plane_tol2_ = kInf;  // crease = plane: (half a voxel side)^2, else no plane test
   float occlusion_eps_ = 0;  // occlusion = planes: the 5%-of-a-side margin; 0: no occlusion test
   double splat_s_ = 0, prepare_s_ = 0;
-  std::size_t photons_ = 0, splats_ = 0, lost_ = 0;
+  std::size_t photons_ = 0, splats_ = 0, lost_ = 0, passes_ = 0;  // passes_: splat passes (stream batches)
   int threads_ = 1;
 };
 

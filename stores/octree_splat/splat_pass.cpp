@@ -474,6 +474,7 @@ void OctreeSplatStore::splat_photons(const SplatPhoton* photons, std::size_t n) 
   for (std::size_t r = 0; r < regions; ++r) splats_ += splat_count[r];
   for (std::uint8_t r : reached) lost_ += r == 0;
   photons_ += n;
+  ++passes_;
 }
 
 }  // namespace octgi
