@@ -45,7 +45,7 @@ def main():
         voxelize = median([detail(x, "voxelize_s") or 0.0 for x in same])
         caption = (f"{title(r)}\nphoton phase {median([photon_phase_paper(x) for x in same]):.2f} s (trace "
                    f"{median([float(x['trace_s']) for x in same]):.2f} + build "
-                   f"{median([float(x['build_s']) - (detail(x, 'voxelize_s') or 0.0) for x in same]):.2f})"
+                   f"{median([photon_phase_paper(x) - float(x['trace_s']) for x in same]):.2f})"
                    f"{f'; voxelizing {voxelize:.2f} s apart' if voxelize > 0 else ''}\n"
                    f"visualization {median([float(x['render_s']) for x in same]):.3f} s"
                    f"{f' (medians of {len(same)} rounds)' if len(same) > 1 else ''}\n"
