@@ -107,6 +107,53 @@ def scene_table():
     return lines
 
 
+def variants_table():
+    """octree_splat's configurations against kd_knn, scene by scene, from
+    results/octree_variants_error/store_error.csv (cornell_bunnies) and its SCENE/ folders (the
+    same config with --set scene=...): relMSE with its 95% interval in the band within one kernel
+    radius of edges and contacts (bin r0_1) and in the interior beyond three radii (r3_), and
+    whether its mean is no worse than kd_knn's in both, interval by interval where they separate."""
+    base = os.path.join(RES, "octree_variants_error")
+    if not os.path.isdir(base):
+        return []
+    sources = [("cornell_bunnies", "octree_variants_error/store_error.csv")] + [
+        (d, f"octree_variants_error/{d}/store_error.csv") for d in sorted(os.listdir(base))
+        if os.path.isfile(os.path.join(base, d, "store_error.csv"))]
+    lines = ["", "## octree_splat's variants against kd_knn, store error by scene", "",
+             "`build/run_experiment experiments/configs/octree_variants_error.toml` (and `--set scene=../scenes/NAME.toml "
+             "--out results/octree_variants_error/NAME`): relMSE at the scene's recorded gather hits over photon seeds, "
+             "mean +- 95% interval. Band: within one kernel radius of edges and contacts; interior: beyond three. "
+             "Verdict: the configuration's mean against kd_knn's in both bins ('<=' no worse; 'worse'), and where the "
+             "intervals separate, which is smaller.", "",
+             "| scene | configuration | seeds | band relMSE | interior relMSE | against kd_knn | commit |", "|---|---|---|---|---|---|---|"]
+    for scene, rel in sources:
+        se = rows(rel)
+        if not se:
+            continue
+        bins = {}
+        for r in se:
+            bins.setdefault((r["store"], r["params"]), {})[r["bin"]] = r
+        kd = next((v for (store, _), v in bins.items() if store == "kd_knn"), None)
+
+        def cell(r):
+            return f"{f(float(r['relmse']))} +- {f(float(r['relmse_ci95']), 2)}" if r and r.get("relmse") else "-"
+
+        def against(r, k):
+            if not (r and k and r.get("relmse") and k.get("relmse")):
+                return "-"
+            m, h, km, kh = float(r["relmse"]), float(r["relmse_ci95"]), float(k["relmse"]), float(k["relmse_ci95"])
+            v = compare_intervals((m - h, m + h), (km - kh, km + kh))
+            return ("<=" if m <= km else "worse") + (" (resolved)" if v != "not resolved" else "")
+        for (store, params), b in bins.items():
+            band, inner = b.get("r0_1"), b.get("r3_")
+            verdict = "-" if store == "kd_knn" or kd is None else \
+                f"band {against(band, kd.get('r0_1'))}, interior {against(inner, kd.get('r3_'))}"
+            first = b.get("all") or band or {}
+            lines.append(f"| {scene} | {store} {params} | {first.get('seeds', '?')} | {cell(band)} | {cell(inner)} | {verdict} | "
+                         f"{first.get('commit', '?')} |")
+    return lines
+
+
 def main():
     out = []
     stamp = set()
@@ -356,7 +403,7 @@ def main():
             "Every figure below is computed by `scripts/tables.py` from the CSVs it names; none is typed in.",
             "Paper: Vostryakov 2006, Athlon XP 2500+. Ours: " +
             "; ".join(f"commit {c}, {m}, {t} threads" for c, m, t in sorted(stamp)) + ".", "",
-            "| claim | paper | ours | ratio | source |", "|---|---|---|---|---|"] + out + scene_table() + [""]
+            "| claim | paper | ours | ratio | source |", "|---|---|---|---|---|"] + out + scene_table() + variants_table() + [""]
     path = os.path.join(RES, "TABLES.md")
     with open(path + ".tmp", "w") as fh:
         fh.write("\n".join(text))

@@ -61,6 +61,41 @@ class IncompleteSweeps(unittest.TestCase):
         self.assertFalse(os.path.exists(out))
 
 
+class VariantsTable(unittest.TestCase):
+    """TABLES.md's octree variants against kd_knn: per scene, band and interior, each verdict from
+    that scene's own kd_knn row; an unresolved overlap is '<=' or 'worse' by the means alone."""
+
+    def test_verdicts_per_scene_and_bin(self):
+        import tables as T
+        root = tempfile.mkdtemp(prefix="octgi_variants_")
+        head = "store,params,bin,seeds,commit,relmse,relmse_ci95\n"
+        files = {
+            os.path.join(root, "octree_variants_error", "store_error.csv"):
+                "kd_knn,k=50,r0_1,8,c1,0.10,0.01\nkd_knn,k=50,r3_,8,c1,0.04,0.001\n"
+                "octree_splat,depth=9,r0_1,8,c1,0.50,0.05\noctree_splat,depth=9,r3_,8,c1,0.039,0.002\n",
+            os.path.join(root, "octree_variants_error", "two_rooms", "store_error.csv"):
+                "kd_knn,k=50,r0_1,8,c2,0.70,0.50\nkd_knn,k=50,r3_,8,c2,0.17,0.02\n"
+                "octree_splat,depth=9,r0_1,8,c2,0.15,0.07\noctree_splat,depth=9,r3_,8,c2,0.033,0.001\n",
+        }
+        for path, body in files.items():
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            with open(path, "w") as fh:
+                fh.write(head + body)
+        saved = T.RES
+        try:
+            T.RES = root
+            lines = [l for l in T.variants_table() if l.startswith("| ") and "octree_splat" in l]
+        finally:
+            T.RES = saved
+        self.assertEqual(len(lines), 2)
+        cornell, two_rooms = (l.split(" | ") for l in lines)
+        self.assertEqual(cornell[0], "| cornell_bunnies")
+        self.assertEqual(cornell[5], "band worse (resolved), interior <=")  # 0.039 vs 0.04, intervals overlap
+        self.assertEqual(two_rooms[0], "| two_rooms")
+        self.assertEqual(two_rooms[5], "band <=, interior <= (resolved)")  # its own kd_knn row, not cornell's
+        self.assertEqual(two_rooms[6], "c2 |")
+
+
 class GenericPlot(unittest.TestCase):
     """scripts/plot.py on a folder it has never seen: expressions over columns and detail keys."""
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "plot.py")
