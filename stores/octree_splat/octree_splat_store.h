@@ -28,6 +28,10 @@
 // light no longer passes walls thinner than the kernel (two_rooms' 2 mm wall against 19.5 mm
 // voxels). Cost: per photon, one pass over its candidates for the planes it lies off, and per
 // splat one test per such plane (none on a flat open surface).
+// The two are the crease-safe splat: a photon lights only its own surface, cut off at a crease by
+// the plane test and at a wall by the occlusion test. The plane test alone cannot see a wall: the
+// floors on either side of it are one plane (two_rooms, band within one kernel radius, relMSE:
+// 1.37 with the plane test alone, 0.153 with both, kd_knn's 0.70; results/TABLES.md).
 // lookup = "filtered" (not the paper's): irradiance interpolated trilinearly between the 8 voxel
 // centres around the query, over the voxels of the query's surface only (normal within
 // query_cos, plane within one voxel side), so it is continuous across voxel boundaries; where
@@ -88,7 +92,8 @@ struct OctreeSplatParams {
       "photon density, so a kernel holds about adaptive_k photons)", OneOf{{"fixed", "adaptive"}});
     v("adaptive_k", adaptive_k, "photons per kernel the adaptive filter aims at (k-NN's k)", Range{1, 1e6});
     v("crease", crease, "off (the paper's) or plane: a photon reaches a voxel only within half a voxel side of "
-      "the voxel's plane, so one face's photons do not light the other face of a crease", OneOf{{"off", "plane"}});
+      "the voxel's plane, so one face's photons do not light the other face of a crease (with occlusion = planes: the "
+      "crease-safe splat, which also stops light through walls)", OneOf{{"off", "plane"}});
     v("crease_coverage", crease_coverage, "with crease = plane: divide each voxel by the share of its kernel the plane "
       "test leaves it (the disk cut at an edge), so edges do not read low (crease_coverage.cpp)");
     v("occlusion", occlusion, "off (the paper's) or planes: a photon does not reach a voxel if the segment between "
