@@ -26,6 +26,14 @@
 // integer normals tested one slot at a time: 207 single). The single query swings with the
 // machine (it is window-bound, and the SMT sibling shares the window); the miss-bound
 // kd_precomputed does not, so the ratio moves with it.
+// Tried and not kept (session of 2026-12-21; the gather hits above, depth 9, 2.09M voxels): the
+// 4.6% of queries that miss in their full home line and read the next one cost nothing
+// measurable (the others alone ran as fast); a 16 MiB table (depth 8) was no faster than the
+// 64 MiB one, so L3 residency does not help here; the query with its compute only (all lines in
+// L1) takes 16 ns; 16 more micro-ops a query cost 4% quiet, 30% busy. Hoisting the table's
+// constants out of the caller's loop (a by-value copy taken before the mode branch) and the hash
+// as three multiplies, 8 instructions fewer, were no faster in 4 x 3 alternating bench_stores
+// processes: the host's state moved every variant's ratio between 10.6x and 17x.
 // Precision: normals to half precision (the normal test's dot to about 5e-4), each channel to
 // 2^-11 relative, values below 2^-39 of the store's largest irradiance to zero: far below any
 // estimate's noise. Depth at most 15; the tag has 28 bits, so the table has at least
