@@ -123,8 +123,8 @@ def variants_table():
              "`build/run_experiment experiments/configs/octree_variants_error.toml` (and `--set scene=../scenes/NAME.toml "
              "--out results/octree_variants_error/NAME`): relMSE at the scene's recorded gather hits over photon seeds, "
              "mean +- 95% interval. Band: within one kernel radius of edges and contacts; interior: beyond three. "
-             "Verdict: the configuration's mean against kd_knn's in both bins ('<=' no worse; 'worse'), and where the "
-             "intervals separate, which is smaller.", "",
+             "Verdict: the configuration's mean against kd_knn's in each bin ('<=' no worse; 'worse'), '(resolved)' where "
+             "the two intervals separate.", "",
              "| scene | configuration | seeds | band relMSE | interior relMSE | against kd_knn | commit |", "|---|---|---|---|---|---|---|"]
     for scene, rel in sources:
         se = rows(rel)

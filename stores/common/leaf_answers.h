@@ -29,7 +29,7 @@
 // Tried and not kept (session of 2026-12-21; the gather hits above, depth 9, 2.09M voxels): the
 // 4.6% of queries that miss in their full home line and read the next one cost nothing
 // measurable (the others alone ran as fast); a 16 MiB table (depth 8) was no faster than the
-// 64 MiB one, so L3 residency does not help here; the query with its compute only (all lines in
+// 64 MiB one in runs minutes apart (no sign of L3 residency); the query with its compute only (all lines in
 // L1) takes 16 ns; 16 more micro-ops a query cost 4% quiet, 30% busy. Hoisting the table's
 // constants out of the caller's loop (a by-value copy taken before the mode branch) and the hash
 // as three multiplies, 8 instructions fewer, were no faster in 4 x 3 alternating bench_stores
