@@ -25,6 +25,15 @@ def f(x, digits=3):
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
 
 
+def term(r, name, signed=False):
+    """Column `name` of row r with its 95% interval (column name_ci95), or '-' where it is empty."""
+    if not r or not r.get(name):
+        return "-"
+    m, h = float(r[name]), r.get(name + "_ci95")
+    body = f"{m:+.3f}" if signed else f(m)
+    return body + (f" +- {float(h):.3f}" if signed and h else f" +- {f(float(h), 2)}" if h else "")
+
+
 def speed_vs_error_rows(experiment, add, missing):
     """Equal-time fronts of one speed-vs-error experiment: each store's time to stated error
     levels, with bootstrap intervals over seeds, and the kd_precomputed / octree_splat verdict."""
@@ -135,9 +144,6 @@ def variants_table():
             bins.setdefault((r["store"], r["params"]), {})[r["bin"]] = r
         kd = next((v for (store, _), v in bins.items() if store == "kd_knn"), None)
 
-        def cell(r):
-            return f"{f(float(r['relmse']))} +- {f(float(r['relmse_ci95']), 2)}" if r and r.get("relmse") else "-"
-
         def against(r, k):
             if not (r and k and r.get("relmse") and k.get("relmse")):
                 return "-"
@@ -149,7 +155,7 @@ def variants_table():
             verdict = "-" if store == "kd_knn" or kd is None else \
                 f"band {against(band, kd.get('r0_1'))}, interior {against(inner, kd.get('r3_'))}"
             first = b.get("all") or band or {}
-            lines.append(f"| {scene} | {store} {params} | {first.get('seeds', '?')} | {cell(band)} | {cell(inner)} | {verdict} | "
+            lines.append(f"| {scene} | {store} {params} | {first.get('seeds', '?')} | {term(band, 'relmse')} | {term(inner, 'relmse')} | {verdict} | "
                          f"{first.get('commit', '?')} |")
     return lines
 
@@ -308,12 +314,6 @@ def main():
         # Store error where the final gather queries the store, over photon seeds, split into
         # bias^2 and variance per distance bin (experiments/lib/store_error_seeds.h): the paper's
         # "boundary bias is harder to fight" as measured. Intervals: 95% over points.
-        def term(r, name, signed=False):
-            if not r.get(name):
-                return "-"
-            m, h = float(r[name]), r.get(name + "_ci95")
-            body = f"{m:+.3f}" if signed else f(m)
-            return body + (f" +- {float(h):.3f}" if signed and h else f" +- {f(float(h), 2)}" if h else "")
         groups = {}
         for r in se:
             groups.setdefault((r["store"], r["params"], r["photons_emitted"]), {})[r["bin"]] = r
