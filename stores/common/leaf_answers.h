@@ -29,11 +29,17 @@
 // Tried and not kept (session of 2026-12-21; the gather hits above, depth 9, 2.09M voxels): the
 // 4.6% of queries that miss in their full home line and read the next one cost nothing
 // measurable (the others alone ran as fast); a 16 MiB table (depth 8) was no faster than the
-// 64 MiB one in runs minutes apart (no sign of L3 residency); the query with its compute only (all lines in
-// L1) takes 16 ns; 16 more micro-ops a query cost 4% quiet, 30% busy. Hoisting the table's
-// constants out of the caller's loop (a by-value copy taken before the mode branch) and the hash
-// as three multiplies, 8 instructions fewer, were no faster in 4 x 3 alternating bench_stores
-// processes: the host's state moved every variant's ratio between 10.6x and 17x.
+// 64 MiB one in runs minutes apart (no sign of L3 residency); the query with every line in L1
+// took 16 ns, an upper bound (those lines mostly held other cells, so its not-found branch
+// mispredicted); 16 more micro-ops a query cost 4% quiet, 30% busy. The hash as three
+// multiplies, 8 instructions fewer, was no faster. Hoisting the table's constants out of the
+// caller's query loop (a by-value copy taken before the store's mode branch, so the loads are
+// on every path and the compiler keeps them in registers): measured in one process against the
+// old loop, interleaved, 15 rounds, 4 processes, the packed single query was 3-8% faster
+// (median new/old 0.924-0.971), and in the busiest stretches the loop with its constants in
+// registers ran 1.26-1.31x faster than the store's; but the descent, which shares the caller's
+// loop, got 5-13% slower (21-62% with the other modes out of line: the constants are saved
+// around the call), so the paper's lookup would pay for it; not kept (diff of 2026-12-21).
 // Precision: normals to half precision (the normal test's dot to about 5e-4), each channel to
 // 2^-11 relative, values below 2^-39 of the store's largest irradiance to zero: far below any
 // estimate's noise. Depth at most 15; the tag has 28 bits, so the table has at least
