@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "experiments/lib/command_line.h"
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/query_points.h"
@@ -88,9 +90,27 @@ Workload make_workload(const Options& opt) {
   return w;
 }
 
+// Before every timed pass: read a buffer several times the last-level cache, so the pass starts
+// with none of the store's lines cached. Every pass reads the same points, and without this a
+// pass found the lines the one before it had brought into the 32 MiB L3: octree_splat depth 9
+// packed, batched right after its single pass, ran in 0.86x the time of a pass after this (median
+// of 11 rounds, 0.65-1.02), and the store at the end of one round and the start of the next ran
+// twice in a row. The gatherer's hits do not repeat, so a warm pass measures nothing it does.
+void evict_caches() {
+  static const std::vector<std::uint64_t> buffer = [] {
+    const long l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
+    const std::size_t bytes = std::max<std::size_t>(std::size_t{128} << 20, 4 * static_cast<std::size_t>(std::max(0L, l3)));
+    return std::vector<std::uint64_t>(bytes / sizeof(std::uint64_t), 1);  // written: real pages, not the zero page
+  }();
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < buffer.size(); i += 64 / sizeof(std::uint64_t)) sum += buffer[i];
+  asm volatile("" : : "r"(sum));  // keep the reads
+}
+
 // One pass over all points (the rounds repeat it).
 template <class S>
 double time_queries(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
+  evict_caches();
   Rgb sum(0.0f);
   auto t0 = std::chrono::steady_clock::now();
   for (const QueryPoint& p : q) sum += store.irradiance(p.position, p.normal);
@@ -106,6 +126,7 @@ double time_batched(const S& store, const std::vector<QueryPoint>& q, double& ch
   constexpr std::size_t kBatch = kGatherRays;
   Rgb out[kBatch];
   Rgb sum(0.0f);
+  evict_caches();
   auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < q.size(); i += kBatch) {
     const std::size_t n = std::min(kBatch, q.size() - i);
@@ -183,6 +204,7 @@ int run_csv(const Options& opt) {
   std::printf("store,engine,photons_emitted,photons_stored,queries,ns_per_query,ns_per_query_single,ns_per_query_batched,"
               "trace_s,build_s,"
               "memory_bytes,bytes_per_photon,threads,checksum,rounds,builds,ratio_to,single_vs_ratio_to,batched_vs_ratio_to,"
+              "single_vs_ratio_to_min,single_vs_ratio_to_max,batched_vs_ratio_to_min,batched_vs_ratio_to_max,"
               "detail,commit,scene,seed\n");
   // Rounds over all stores in turn (this VM's speed drifts by tens of percent over minutes),
   // keeping each store's best build and best query times; rows printed after the last round.
@@ -232,23 +254,27 @@ int run_csv(const Options& opt) {
         });
       }
   }
-  auto median_ratio = [&](const std::vector<double>& a, const std::vector<double>& b) {
+  // Round by round a / b, sorted: the median and the spread (lowest, highest) of the rows.
+  auto round_ratios = [&](const std::vector<double>& a, const std::vector<double>& b) {
     std::vector<double> r(a.size());
     for (std::size_t k = 0; k < a.size(); ++k) r[k] = a[k] / b[k];
     std::sort(r.begin(), r.end());
-    return r.size() % 2 ? r[r.size() / 2] : 0.5 * (r[r.size() / 2 - 1] + r[r.size() / 2]);
+    return r;
   };
+  auto median = [](const std::vector<double>& r) { return r.size() % 2 ? r[r.size() / 2] : 0.5 * (r[r.size() / 2 - 1] + r[r.size() / 2]); };
   const std::string ref_name = selected[ref].store + "/" + selected[ref].engine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const BuildStats& b = passes[i].build;
     const double single = *std::min_element(passes[i].single_s.begin(), passes[i].single_s.end());
     const double batched = *std::min_element(passes[i].batched_s.begin(), passes[i].batched_s.end());
-    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%s,%s\n", selected[i].store.c_str(),
+    const std::vector<double> single_r = round_ratios(passes[i].single_s, passes[ref].single_s),
+                              batched_r = round_ratios(passes[i].batched_s, passes[ref].batched_s);
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s\n", selected[i].store.c_str(),
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
                 1e9 * std::min(single, batched) / w.queries.size(), 1e9 * single / w.queries.size(), 1e9 * batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
                 opt.threads, passes[i].checksum, rounds, opt.same_build ? "once" : "every_round", ref_name.c_str(),
-                median_ratio(passes[i].single_s, passes[ref].single_s), median_ratio(passes[i].batched_s, passes[ref].batched_s),
+                median(single_r), median(batched_r), single_r.front(), single_r.back(), batched_r.front(), batched_r.back(),
                 b.detail.c_str(), stamp.c_str());
   }
   return 0;

@@ -124,6 +124,16 @@ TEST(StoreRegistry, BenchStoresSameBuildAnswersAsRebuildingEveryRound) {
   EXPECT_EQ(std::stod(once[2][test::column(once[0], "single_vs_ratio_to")]), 1.0);
   EXPECT_EQ(std::stod(once[2][test::column(once[0], "batched_vs_ratio_to")]), 1.0);
   EXPECT_NE(std::stod(once[1][test::column(once[0], "single_vs_ratio_to")]), 1.0);
+  // The spread columns bracket the median: the lowest and highest round, 1 for the row itself.
+  for (const char* path : {"single", "batched"}) {
+    const std::string med = std::string(path) + "_vs_ratio_to";
+    auto at = [&](std::size_t row, const std::string& col) { return std::stod(once[row][test::column(once[0], col)]); };
+    EXPECT_EQ(at(2, med + "_min"), 1.0) << path;
+    EXPECT_EQ(at(2, med + "_max"), 1.0) << path;
+    EXPECT_LE(at(1, med + "_min"), at(1, med)) << path;
+    EXPECT_GE(at(1, med + "_max"), at(1, med)) << path;
+    EXPECT_GT(at(1, med + "_min"), 0.0) << path;
+  }
   const test::ToolResult bad = test::run_tool("bench_stores", small + " --ratio-to kd_precomputed/nosuch", dir);
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--ratio-to: 'kd_precomputed/nosuch' is not a selected store/engine"), std::string::npos) << bad.err;
