@@ -25,6 +25,18 @@ def f(x, digits=3):
     return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
 
 
+def per_round_speedup(row, col):
+    """'; per round Mx (lo-hi, N rounds)': kd_precomputed's time over this bench_stores row's,
+    round by round, from the row's per-round ratio to its ratio_to row when that is
+    kd_precomputed's (the ratio of best times may pair different rounds); '' otherwise."""
+    path = {"ns_per_query_single": "single", "ns_per_query_batched": "batched"}.get(col)
+    key = f"{path}_vs_ratio_to"
+    if not path or row.get("ratio_to") != "kd_precomputed/own" or not row.get(key + "_min"):
+        return ""
+    m, lo, hi = (float(row[key + s]) for s in ("", "_min", "_max"))
+    return f"; per round {1 / m:.1f}x ({1 / hi:.1f}-{1 / lo:.1f}, {row['rounds']} rounds)"
+
+
 def term(r, name, signed=False):
     """Column `name` of row r with its 95% interval (column name_ci95), or '-' where it is empty."""
     if not r or not r.get(name):
@@ -262,13 +274,14 @@ def main():
 
     if bench:
         pre = next((r for r in bench if r["store"] == "kd_precomputed"), None)
+
         for r in bench:
             if r["store"] == "octree_splat" and pre:
                 for col, label in (("ns_per_query", "each store's faster path"), ("ns_per_query_single", "single"),
                                    ("ns_per_query_batched", "batched (both stores batched)")):
                     a, b = float(pre[col]), float(r[col])
                     add(f"Query at recorded gather hits, kd_precomputed vs octree_splat {r['engine']}, {label}, 1 thread",
-                        "> 10x", f"{a:.0f} ns vs {b:.0f} ns", f"{a / b:.1f}x", "bench/stores.csv")
+                        "> 10x", f"{a:.0f} ns vs {b:.0f} ns", f"{a / b:.1f}x{per_round_speedup(r, col)}", "bench/stores.csv")
                 pk, po, pv = photon_phase_paper(pre), photon_phase_paper(r), photon_phase(r)
                 add(f"Photon phase on ~3M stored photons, 1 thread, octree {r['engine']} (voxelizing apart; "
                     f"counted in: {pv:.2f} s, {pk / pv:.2f}x)", "3.07x", f"{pk:.2f} s vs {po:.2f} s", f"{pk / po:.2f}x",

@@ -96,6 +96,18 @@ class VariantsTable(unittest.TestCase):
         self.assertEqual(two_rooms[6], "c2 |")
 
 
+class QuerySpeedup(unittest.TestCase):
+    def test_per_round_speedup_inverts_the_ratio_and_its_spread(self):
+        import tables as T
+        row = {"ratio_to": "kd_precomputed/own", "rounds": "9", "single_vs_ratio_to": "0.0625",
+               "single_vs_ratio_to_min": "0.05", "single_vs_ratio_to_max": "0.1"}
+        self.assertEqual(T.per_round_speedup(row, "ns_per_query_single"), "; per round 16.0x (10.0-20.0, 9 rounds)")
+        # No batched spread columns, another reference row, or the mixed column: nothing to add.
+        self.assertEqual(T.per_round_speedup(row, "ns_per_query_batched"), "")
+        self.assertEqual(T.per_round_speedup(dict(row, ratio_to="kd_knn/own"), "ns_per_query_single"), "")
+        self.assertEqual(T.per_round_speedup(row, "ns_per_query"), "")
+
+
 class GenericPlot(unittest.TestCase):
     """scripts/plot.py on a folder it has never seen: expressions over columns and detail keys."""
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "plot.py")
