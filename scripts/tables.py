@@ -274,7 +274,6 @@ def main():
 
     if bench:
         pre = next((r for r in bench if r["store"] == "kd_precomputed"), None)
-
         for r in bench:
             if r["store"] == "octree_splat" and pre:
                 for col, label in (("ns_per_query", "each store's faster path"), ("ns_per_query_single", "single"),
