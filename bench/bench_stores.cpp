@@ -255,7 +255,7 @@ int run_csv(const Options& opt) {
       }
   }
   // Round by round a / b, sorted: a row gives their median and their spread (lowest, highest).
-  auto round_ratios = [&](const std::vector<double>& a, const std::vector<double>& b) {
+  auto round_ratios = [](const std::vector<double>& a, const std::vector<double>& b) {
     std::vector<double> r(a.size());
     for (std::size_t k = 0; k < a.size(); ++k) r[k] = a[k] / b[k];
     std::sort(r.begin(), r.end());

@@ -128,6 +128,16 @@ def scene_table():
     return lines
 
 
+def against_kd_knn(r, k):
+    """Store-error row r against kd_knn's row k of the same bin: '<=' (mean no worse) or 'worse',
+    with ' (resolved)' where the two 95% intervals separate; '-' where either has no relMSE."""
+    if not (r and k and r.get("relmse") and k.get("relmse")):
+        return "-"
+    m, h, km, kh = float(r["relmse"]), float(r["relmse_ci95"]), float(k["relmse"]), float(k["relmse_ci95"])
+    v = compare_intervals((m - h, m + h), (km - kh, km + kh))
+    return ("<=" if m <= km else "worse") + (" (resolved)" if v != "not resolved" else "")
+
+
 def variants_table():
     """octree_splat's configurations against kd_knn, scene by scene, from
     results/octree_variants_error/store_error.csv (cornell_bunnies) and its SCENE/ folders (the
@@ -156,16 +166,10 @@ def variants_table():
             bins.setdefault((r["store"], r["params"]), {})[r["bin"]] = r
         kd = next((v for (store, _), v in bins.items() if store == "kd_knn"), None)
 
-        def against(r, k):
-            if not (r and k and r.get("relmse") and k.get("relmse")):
-                return "-"
-            m, h, km, kh = float(r["relmse"]), float(r["relmse_ci95"]), float(k["relmse"]), float(k["relmse_ci95"])
-            v = compare_intervals((m - h, m + h), (km - kh, km + kh))
-            return ("<=" if m <= km else "worse") + (" (resolved)" if v != "not resolved" else "")
         for (store, params), b in bins.items():
             band, inner = b.get("r0_1"), b.get("r3_")
             verdict = "-" if store == "kd_knn" or kd is None else \
-                f"band {against(band, kd.get('r0_1'))}, interior {against(inner, kd.get('r3_'))}"
+                f"band {against_kd_knn(band, kd.get('r0_1'))}, interior {against_kd_knn(inner, kd.get('r3_'))}"
             first = b.get("all") or band or {}
             lines.append(f"| {scene} | {store} {params} | {first.get('seeds', '?')} | {term(band, 'relmse')} | {term(inner, 'relmse')} | {verdict} | "
                          f"{first.get('commit', '?')} |")

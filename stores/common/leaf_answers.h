@@ -39,7 +39,7 @@
 // (median new/old 0.924-0.971), and in the busiest stretches the loop with its constants in
 // registers ran 1.26-1.31x faster than the store's; but the descent, which shares the caller's
 // loop, got 5-13% slower (21-62% with the other modes out of line: the constants are saved
-// around the call), so the paper's lookup would pay for it; not kept (diff of 2026-12-21).
+// around the call), so the paper's lookup would pay for it; not kept.
 // Precision: normals to half precision (the normal test's dot to about 5e-4), each channel to
 // 2^-11 relative, values below 2^-39 of the store's largest irradiance to zero: far below any
 // estimate's noise. Depth at most 15; the tag has 28 bits, so the table has at least
