@@ -3,8 +3,10 @@
 // points are the hit points of a small final gather, recorded in gather order. Each store is
 // built, then queried over all points on one thread, in each of several rounds (best kept).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
-//                [--only STORE,STORE] [--rounds N] [--same-build] [--list-stores] [--help]
+//                [--only STORE,STORE] [--rounds N] [--same-build] [--min-pass-ms N] [--list-stores] [--help]
 // Every store is built and queried in each of N rounds (default 3), in turn; best times kept.
+// A round's time is the mean of passes spanning about `--min-pass-ms` (default 100) and the best
+// is taken chunk by chunk, so that fast and slow stores are sampled alike (PathTimes).
 // `--same-build` builds each store once and runs the N rounds' query passes over the kept stores.
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
@@ -15,6 +17,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -47,6 +50,7 @@ struct Options {
   std::string save_queries, load_queries;  // recorded gather hits to / from a file
   std::string only;                        // comma-separated store names; empty: all
   int rounds = 3;                          // builds and query passes per store, interleaved; best kept
+  int min_pass_ms = 100;                   // a round's pass repeated to about this span (PathTimes)
   bool same_build = false;                 // each store built once, then `rounds` interleaved query passes
   std::string ratio_to;                    // STORE/ENGINE the per-round ratios divide by; empty: the first row
 };
@@ -107,36 +111,94 @@ void evict_caches() {
   asm volatile("" : : "r"(sum));  // keep the reads
 }
 
-// One pass over all points (the rounds repeat it).
-template <class S>
-double time_queries(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
+// A timed pass over all n points (after evict_caches), in chunks of `chunk` consecutive points
+// with one clock read between chunks: span(first, end) queries points [first, end), and
+// chunk_s[k] is chunk k's time; returns the pass time.
+template <class Span>
+double time_in_chunks(std::size_t n, std::size_t chunk, std::vector<double>& chunk_s, Span&& span) {
   evict_caches();
-  Rgb sum(0.0f);
+  chunk_s.clear();
   auto t0 = std::chrono::steady_clock::now();
-  for (const QueryPoint& p : q) sum += store.irradiance(p.position, p.normal);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto start = t0;
+  for (std::size_t first = 0; first < n; first += chunk) {
+    span(first, std::min(n, first + chunk));
+    const auto t1 = std::chrono::steady_clock::now();
+    chunk_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+    t0 = t1;
+  }
+  return std::chrono::duration<double>(t0 - start).count();
+}
+
+// One query at a time.
+template <class S>
+double time_queries(const S& store, const std::vector<QueryPoint>& q, std::size_t chunk, std::vector<double>& chunk_s,
+                    double& checksum) {
+  Rgb sum(0.0f);
+  const double s = time_in_chunks(q.size(), chunk, chunk_s, [&](std::size_t first, std::size_t end) {
+    for (std::size_t i = first; i < end; ++i) sum += store.irradiance(q[i].position, q[i].normal);
+  });
   checksum = luminance(sum);
   return s;
 }
 
 // The gatherer's batching: consecutive recorded points in batches of one pixel sample's
-// gather rays, through query_batch (the store's batch path where it has one).
+// gather rays, through query_batch (the store's batch path where it has one). `chunk` is a
+// multiple of the batch, so the batches are those of one unchunked pass.
 template <class S>
-double time_batched(const S& store, const std::vector<QueryPoint>& q, double& checksum) {
+double time_batched(const S& store, const std::vector<QueryPoint>& q, std::size_t chunk, std::vector<double>& chunk_s,
+                    double& checksum) {
   constexpr std::size_t kBatch = kGatherRays;
   Rgb out[kBatch];
   Rgb sum(0.0f);
-  evict_caches();
-  auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < q.size(); i += kBatch) {
-    const std::size_t n = std::min(kBatch, q.size() - i);
-    query_batch(store, q.data() + i, out, n);
-    for (std::size_t k = 0; k < n; ++k) sum += out[k];
-  }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = time_in_chunks(q.size(), chunk, chunk_s, [&](std::size_t first, std::size_t end) {
+    for (std::size_t i = first; i < end; i += kBatch) {
+      const std::size_t n = std::min(kBatch, end - i);
+      query_batch(store, q.data() + i, out, n);
+      for (std::size_t k = 0; k < n; ++k) sum += out[k];
+    }
+  });
   checksum = luminance(sum);
   return s;
 }
+
+// One store's timings on one path (single or batched), sampled so that stores of very
+// different speed are timed alike. This machine's speed flips within milliseconds (octree_splat
+// depth 9 packed, consecutive 8 ms passes: 9-16 ms, two states), so a pass of 8 ms samples one
+// moment and a pass of 130 ms (kd_precomputed) an average over many; best-of-rounds then
+// favoured the short pass and per-round ratios paired a moment with an average. So:
+// * a round's time is the mean of `repeats` passes (each after evict_caches) whose timed sum
+//   spans about --min-pass-ms: every store's round is an average over the same length of time;
+// * the best time is, chunk by chunk (consecutive points spanning about kChunkSeconds), the
+//   fastest of the rounds' first passes, summed: the fastest moments at one granularity and one
+//   number of samples for every store.
+// The first pass (not counted) sets `repeats` and `chunk`.
+struct PathTimes {
+  static constexpr double kChunkSeconds = 0.004;
+  static constexpr int kMaxRepeats = 64;
+  std::size_t chunk = 0;  // 0: not yet calibrated
+  int repeats = 1;
+  std::vector<double> round_s, best_chunk_s, scratch;
+
+  template <class Pass>  // pass(chunk, chunk_s) -> the pass time
+  void round(std::size_t queries, std::size_t multiple, double min_seconds, Pass&& pass) {
+    if (chunk == 0) {
+      const double t = std::max(pass(queries, scratch), 1e-9);
+      repeats = static_cast<int>(std::clamp(std::ceil(min_seconds / t), 1.0, static_cast<double>(kMaxRepeats)));
+      const double wanted = std::round(static_cast<double>(queries) * kChunkSeconds / t / static_cast<double>(multiple));
+      chunk = multiple * static_cast<std::size_t>(std::clamp(wanted, 1.0, static_cast<double>(queries)));
+    }
+    double total = pass(chunk, scratch);
+    if (best_chunk_s.empty()) best_chunk_s = scratch;
+    for (std::size_t k = 0; k < scratch.size(); ++k) best_chunk_s[k] = std::min(best_chunk_s[k], scratch[k]);
+    for (int r = 1; r < repeats; ++r) total += pass(chunk, scratch);
+    round_s.push_back(total / repeats);
+  }
+  double best() const {
+    double sum = 0;
+    for (const double t : best_chunk_s) sum += t;
+    return sum;
+  }
+};
 
 // The stores and configurations to measure: every registered store's bench_variants
 // (stores/store_list.h), those named by --only; an unknown name is an error.
@@ -205,7 +267,7 @@ int run_csv(const Options& opt) {
               "trace_s,build_s,"
               "memory_bytes,bytes_per_photon,threads,checksum,rounds,builds,ratio_to,single_vs_ratio_to,batched_vs_ratio_to,"
               "single_vs_ratio_to_min,single_vs_ratio_to_max,batched_vs_ratio_to_min,batched_vs_ratio_to_max,"
-              "detail,commit,scene,seed\n");
+              "single_repeats,batched_repeats,detail,commit,scene,seed\n");
   // Rounds over all stores in turn (this VM's speed drifts by tens of percent over minutes),
   // keeping each store's best build and best query times; rows printed after the last round.
   // By default every round builds each store anew, so the build times are best-of-rounds too;
@@ -214,23 +276,27 @@ int run_csv(const Options& opt) {
   // once and keeps all of them, then runs the rounds' query passes over them in turn, the order
   // reversed every other round: query times of different stores are then compared on the same
   // memory, interleaved (build_s is the one build's).
-  // Each round's pass times: a row gives its best, and the median over rounds of its ratio to
-  // the ratio_to row's pass of the same round (both on the machine of that moment).
+  // Each round's pass times (PathTimes): a row gives its best, and the median over rounds of its
+  // ratio to the ratio_to row's time in the same round (both on the machine of those seconds).
   struct StorePasses {
     BuildStats build;
     double checksum = 0;
-    std::vector<double> single_s, batched_s;  // round by round
+    PathTimes single, batched;
   };
   const BuildContext ctx{opt.threads};
   std::vector<StorePasses> passes(selected.size());
   std::vector<AnyStore> kept;
+  const double min_pass_s = 1e-3 * opt.min_pass_ms;
   auto query_pass = [&](std::size_t i, auto& s) {
     double checksum = 0, checksum_batched = 0;
-    passes[i].single_s.push_back(time_queries(s, w.queries, checksum));
-    passes[i].batched_s.push_back(time_batched(s, w.queries, checksum_batched));
+    StorePasses& p = passes[i];
+    p.single.round(w.queries.size(), 1, min_pass_s,
+                   [&](std::size_t chunk, std::vector<double>& t) { return time_queries(s, w.queries, chunk, t, checksum); });
+    p.batched.round(w.queries.size(), kGatherRays, min_pass_s,
+                    [&](std::size_t chunk, std::vector<double>& t) { return time_batched(s, w.queries, chunk, t, checksum_batched); });
     if (checksum_batched != checksum)
       std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", selected[i].store.c_str());
-    passes[i].checksum = checksum;
+    p.checksum = checksum;
   };
   const int rounds = std::max(1, opt.rounds);
   if (opt.same_build) {
@@ -265,17 +331,16 @@ int run_csv(const Options& opt) {
   const std::string ref_name = selected[ref].store + "/" + selected[ref].engine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     const BuildStats& b = passes[i].build;
-    const double single = *std::min_element(passes[i].single_s.begin(), passes[i].single_s.end());
-    const double batched = *std::min_element(passes[i].batched_s.begin(), passes[i].batched_s.end());
-    const std::vector<double> single_r = round_ratios(passes[i].single_s, passes[ref].single_s),
-                              batched_r = round_ratios(passes[i].batched_s, passes[ref].batched_s);
-    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%s\n", selected[i].store.c_str(),
+    const double single = passes[i].single.best(), batched = passes[i].batched.best();
+    const std::vector<double> single_r = round_ratios(passes[i].single.round_s, passes[ref].single.round_s),
+                              batched_r = round_ratios(passes[i].batched.round_s, passes[ref].batched.round_s);
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%s\n", selected[i].store.c_str(),
                 selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
                 1e9 * std::min(single, batched) / w.queries.size(), 1e9 * single / w.queries.size(), 1e9 * batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
                 opt.threads, passes[i].checksum, rounds, opt.same_build ? "once" : "every_round", ref_name.c_str(),
                 median(single_r), median(batched_r), single_r.front(), single_r.back(), batched_r.front(), batched_r.back(),
-                b.detail.c_str(), stamp.c_str());
+                passes[i].single.repeats, passes[i].batched.repeats, b.detail.c_str(), stamp.c_str());
   }
   return 0;
 }
@@ -287,7 +352,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> ours;
   std::vector<char*> rest = take_benchmark_flags(argc, argv, ours);
   long long emitted = static_cast<long long>(opt.emitted), threads = opt.threads, rounds = opt.rounds,
-            query_image = opt.query_image;
+            query_image = opt.query_image, min_pass_ms = opt.min_pass_ms;
   bool list_stores = false;
   CLI::App app{"Every irradiance store on the same photons and query points: build time, memory, ns per query.\n"
                "Example: bench_stores --csv --only octree_splat,kd_precomputed --rounds 5\n"
@@ -307,6 +372,9 @@ int main(int argc, char** argv) {
                "build each store once and keep all of them; the rounds are interleaved query passes (build_s: the one build)");
   app.add_option("--ratio-to", opt.ratio_to,
                  "STORE/ENGINE whose pass times the per-round ratio columns divide by (default: the first row)");
+  app.add_option("--min-pass-ms", min_pass_ms,
+                 "a round's query pass is the mean of repeats whose timed sum spans about this long (at most 64; 0: one pass)")
+      ->check(integer_in(0, 60000))->capture_default_str();
   app.add_option("--query-image", query_image, "side of the final gather that records the query points")
       ->check(integer_in(1, 4096))->capture_default_str();
   app.add_option("--save-queries", opt.save_queries, "write the recorded query points to FILE");
@@ -320,6 +388,7 @@ int main(int argc, char** argv) {
   opt.threads = static_cast<int>(threads);
   opt.rounds = static_cast<int>(rounds);
   opt.query_image = static_cast<int>(query_image);
+  opt.min_pass_ms = static_cast<int>(min_pass_ms);
   if (list_stores) {
     for (const BenchVariant& v : bench_variants_of_all()) std::printf("%s/%s\n", v.store.c_str(), v.engine.c_str());
     return 0;

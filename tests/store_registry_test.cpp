@@ -82,7 +82,7 @@ TEST(StoreRegistry, DescribeListsTheMinimalStoresParameters) {
 
 TEST(StoreRegistry, BenchStoresOnlyMeasuresTheNamedStoreAndRefusesUnknownNames) {
   const std::string dir = test::temp_dir();
-  const std::string small = " --csv --scene " + test::scene_path("cornell") + " --emitted 20000 --query-image 8 --rounds 1";
+  const std::string small = " --csv --scene " + test::scene_path("cornell") + " --emitted 20000 --query-image 8 --rounds 1 --min-pass-ms 0";
   const test::ToolResult r = test::run_tool("bench_stores", "--only fixed_radius" + small, dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = test::read_csv(dir + "/out.txt");
@@ -100,10 +100,10 @@ TEST(StoreRegistry, BenchStoresSameBuildAnswersAsRebuildingEveryRound) {
   const std::string dir = test::temp_dir();
   const std::string small = " --csv --scene " + test::scene_path("cornell") +
                             " --emitted 20000 --query-image 8 --rounds 2 --only fixed_radius,kd_precomputed";
-  const test::ToolResult rebuilt = test::run_tool("bench_stores", small, dir);
+  const test::ToolResult rebuilt = test::run_tool("bench_stores", small + " --min-pass-ms 0", dir);
   ASSERT_EQ(rebuilt.code, 0) << rebuilt.err;
   const auto every = test::read_csv(dir + "/out.txt");
-  const test::ToolResult kept = test::run_tool("bench_stores", small + " --same-build --ratio-to fixed_radius/-", dir);
+  const test::ToolResult kept = test::run_tool("bench_stores", small + " --same-build --ratio-to fixed_radius/- --min-pass-ms 20", dir);
   ASSERT_EQ(kept.code, 0) << kept.err;
   const auto once = test::read_csv(dir + "/out.txt");
   ASSERT_EQ(every.size(), 3u) << rebuilt.out;
@@ -134,6 +134,18 @@ TEST(StoreRegistry, BenchStoresSameBuildAnswersAsRebuildingEveryRound) {
     EXPECT_GE(at(1, med + "_max"), at(1, med)) << path;
     EXPECT_GT(at(1, med + "_min"), 0.0) << path;
   }
+  // A round is one pass with --min-pass-ms 0; otherwise a pass shorter than the span is repeated
+  // (these passes of 4096 points take well under 5 ms, the span is 20 ms; at most 64 passes).
+  for (std::size_t r = 1; r < every.size(); ++r)
+    for (const char* path : {"single", "batched"}) {
+      const std::string col = std::string(path) + "_repeats";
+      EXPECT_EQ(every[r][test::column(every[0], col)], "1") << col << " of row " << r;
+      const double pass_s = 1e-9 * std::stod(once[r][test::column(once[0], "ns_per_query_" + std::string(path))]) *
+                            std::stod(once[r][test::column(once[0], "queries")]);
+      const int repeats = std::stoi(once[r][test::column(once[0], col)]);
+      if (pass_s < 0.005) EXPECT_GT(repeats, 1) << col << " of row " << r << " (pass " << pass_s << " s)";
+      EXPECT_LE(repeats, 64) << col << " of row " << r;
+    }
   const test::ToolResult bad = test::run_tool("bench_stores", small + " --ratio-to kd_precomputed/nosuch", dir);
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--ratio-to: 'kd_precomputed/nosuch' is not a selected store/engine"), std::string::npos) << bad.err;
