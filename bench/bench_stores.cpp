@@ -3,11 +3,12 @@
 // points are the hit points of a small final gather, recorded in gather order. Each store is
 // built, then queried over all points on one thread, in each of several rounds (best kept).
 //   bench_stores [--csv] [--voxelize] [--scene FILE] [--emitted N] [--threads N] [--tracer NAME]
-//                [--only STORE,STORE] [--rounds N] [--same-build] [--min-pass-ms N] [--list-stores] [--help]
+//                [--only STORE,STORE] [--rounds N] [--same-build] [--min-pass-ms N] [--floor] [--list-stores] [--help]
 // Every store is built and queried in each of N rounds (default 3), in turn; best times kept.
 // A round's time is the mean of passes spanning about `--min-pass-ms` (default 100) and the best
 // is taken chunk by chunk, so that fast and slow stores are sampled alike (PathTimes).
 // `--same-build` builds each store once and runs the N rounds' query passes over the kept stores.
+// `--floor` adds the row memory_floor/random_line: one cold random line read per point (bench/memory_floor.h).
 // `--csv --voxelize` prints voxelize_s,triangles,depth,voxels,threads for depths 8..11.
 // `--save-queries FILE` writes the recorded gather hits; `--load-queries FILE` uses a file's
 // points instead of recording (experiments/lib/query_points.h).
@@ -19,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,7 @@
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/query_points.h"
 #include "experiments/lib/store_table.h"
+#include "bench/memory_floor.h"
 #include "experiments/render/gather.h"
 #include "tracer/photons/photon_tracer.h"
 
@@ -52,6 +55,7 @@ struct Options {
   int rounds = 3;                          // builds and query passes per store, interleaved; best kept
   int min_pass_ms = 100;                   // a round's pass repeated to about this span (PathTimes)
   bool same_build = false;                 // each store built once, then `rounds` interleaved query passes
+  bool floor = false;                      // also time MemoryFloor in every round (row memory_floor/random_line)
   std::string ratio_to;                    // STORE/ENGINE the per-round ratios divide by; empty: the first row
 };
 
@@ -153,7 +157,8 @@ double time_batched(const S& store, const std::vector<QueryPoint>& q, std::size_
   const double s = time_in_chunks(q.size(), chunk, chunk_s, [&](std::size_t first, std::size_t end) {
     for (std::size_t i = first; i < end; i += kBatch) {
       const std::size_t n = std::min(kBatch, end - i);
-      query_batch(store, q.data() + i, out, n);
+      if constexpr (IrradianceStore<S>) query_batch(store, q.data() + i, out, n);
+      else store.irradiance_batch(q.data() + i, out, n);  // MemoryFloor
       for (std::size_t k = 0; k < n; ++k) sum += out[k];
     }
   });
@@ -226,13 +231,13 @@ std::vector<BenchVariant> selected_variants(const Options& opt) {
   return out;
 }
 
-// The row --ratio-to names (STORE/ENGINE, one of the selected), or the first row.
-std::size_t ratio_reference(const std::vector<BenchVariant>& selected, const std::string& name) {
+// The row --ratio-to names (STORE/ENGINE, one of the rows), or the first row.
+std::size_t ratio_reference(const std::vector<std::string>& rows, const std::string& name) {
   if (name.empty()) return 0;
-  for (std::size_t i = 0; i < selected.size(); ++i)
-    if (selected[i].store + "/" + selected[i].engine == name) return i;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i] == name) return i;
   std::string valid;
-  for (const BenchVariant& v : selected) valid += (valid.empty() ? "" : ", ") + v.store + "/" + v.engine;
+  for (const std::string& r : rows) valid += (valid.empty() ? "" : ", ") + r;
   throw std::invalid_argument("--ratio-to: '" + name + "' is not a selected store/engine (selected: " + valid + ")");
 }
 
@@ -257,7 +262,10 @@ int run_voxelize(const Options& opt) {
 
 int run_csv(const Options& opt) {
   const std::vector<BenchVariant> selected = selected_variants(opt);  // before the photons: a bad name fails at once
-  const std::size_t ref = ratio_reference(selected, opt.ratio_to);
+  std::vector<std::string> row_names;  // STORE/ENGINE per row: the selected, then the floor's
+  for (const BenchVariant& v : selected) row_names.push_back(v.store + "/" + v.engine);
+  if (opt.floor) row_names.push_back("memory_floor/random_line");
+  const std::size_t ref = ratio_reference(row_names, opt.ratio_to);
   Workload w = make_workload(opt);
   const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
   // ns_per_query is the store's faster path: one query at a time, or the gatherer's batches
@@ -284,7 +292,7 @@ int run_csv(const Options& opt) {
     PathTimes single, batched;
   };
   const BuildContext ctx{opt.threads};
-  std::vector<StorePasses> passes(selected.size());
+  std::vector<StorePasses> passes(row_names.size());
   std::vector<AnyStore> kept;
   const double min_pass_s = 1e-3 * opt.min_pass_ms;
   auto query_pass = [&](std::size_t i, auto& s) {
@@ -295,22 +303,30 @@ int run_csv(const Options& opt) {
     p.batched.round(w.queries.size(), kGatherRays, min_pass_s,
                     [&](std::size_t chunk, std::vector<double>& t) { return time_batched(s, w.queries, chunk, t, checksum_batched); });
     if (checksum_batched != checksum)
-      std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", selected[i].store.c_str());
+      std::fprintf(stderr, "bench_stores: %s batch and single answers differ\n", row_names[i].c_str());
     p.checksum = checksum;
   };
   const int rounds = std::max(1, opt.rounds);
+  std::optional<MemoryFloor> floor;  // --floor: timed at the start of every round, after the stores
+  if (opt.floor) floor.emplace();
+  auto floor_pass = [&] {
+    if (floor) query_pass(selected.size(), *floor);
+  };
   if (opt.same_build) {
     for (std::size_t i = 0; i < selected.size(); ++i) {
       kept.push_back(selected[i].make());
       with_store(kept.back(), [&](auto& s, auto& params) { passes[i].build = s.build(w.scene, w.photons, params, ctx); });
     }
-    for (int round = 0; round < rounds; ++round)
+    for (int round = 0; round < rounds; ++round) {
+      floor_pass();
       for (std::size_t k = 0; k < selected.size(); ++k) {
         const std::size_t i = round % 2 == 0 ? k : selected.size() - 1 - k;
         with_store(kept[i], [&](auto& s, auto&) { query_pass(i, s); });
       }
+    }
   } else {
-    for (int round = 0; round < rounds; ++round)
+    for (int round = 0; round < rounds; ++round) {
+      floor_pass();
       for (std::size_t i = 0; i < selected.size(); ++i) {
         AnyStore store = selected[i].make();
         with_store(store, [&](auto& s, auto& params) {
@@ -319,6 +335,7 @@ int run_csv(const Options& opt) {
           query_pass(i, s);
         });
       }
+    }
   }
   // Round by round a / b, sorted: a row gives their median and their spread (lowest, highest).
   auto round_ratios = [](const std::vector<double>& a, const std::vector<double>& b) {
@@ -328,14 +345,16 @@ int run_csv(const Options& opt) {
     return r;
   };
   auto median = [](const std::vector<double>& r) { return r.size() % 2 ? r[r.size() / 2] : 0.5 * (r[r.size() / 2 - 1] + r[r.size() / 2]); };
-  const std::string ref_name = selected[ref].store + "/" + selected[ref].engine;
-  for (std::size_t i = 0; i < selected.size(); ++i) {
+  const std::string& ref_name = row_names[ref];
+  for (std::size_t i = 0; i < row_names.size(); ++i) {
+    const std::string store = row_names[i].substr(0, row_names[i].find('/')), engine = row_names[i].substr(store.size() + 1);
+    if (i == selected.size()) passes[i].build.memory_bytes = floor->memory_bytes();
     const BuildStats& b = passes[i].build;
     const double single = passes[i].single.best(), batched = passes[i].batched.best();
     const std::vector<double> single_r = round_ratios(passes[i].single.round_s, passes[ref].single.round_s),
                               batched_r = round_ratios(passes[i].batched.round_s, passes[ref].batched.round_s);
-    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%s\n", selected[i].store.c_str(),
-                selected[i].engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
+    std::printf("%s,%s,%zu,%zu,%zu,%.1f,%.1f,%.1f,%.3f,%.3f,%zu,%.1f,%d,%.6g,%d,%s,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s,%s\n", store.c_str(),
+                engine.c_str(), w.photon_stats.emitted, b.photons_stored, w.queries.size(),
                 1e9 * std::min(single, batched) / w.queries.size(), 1e9 * single / w.queries.size(), 1e9 * batched / w.queries.size(), w.photon_stats.seconds,
                 b.build_s, b.memory_bytes, static_cast<double>(b.memory_bytes) / std::max<std::size_t>(1, b.photons_stored),
                 opt.threads, passes[i].checksum, rounds, opt.same_build ? "once" : "every_round", ref_name.c_str(),
@@ -370,6 +389,9 @@ int main(int argc, char** argv) {
       ->check(integer_in(1, 1000))->capture_default_str();
   app.add_flag("--same-build", opt.same_build,
                "build each store once and keep all of them; the rounds are interleaved query passes (build_s: the one build)");
+  app.add_flag("--floor", opt.floor,
+               "also time the memory floor (one random cold line read per point, bench/memory_floor.h) in every round: "
+               "row memory_floor/random_line");
   app.add_option("--ratio-to", opt.ratio_to,
                  "STORE/ENGINE whose pass times the per-round ratio columns divide by (default: the first row)");
   app.add_option("--min-pass-ms", min_pass_ms,

@@ -103,11 +103,20 @@ TEST(StoreRegistry, BenchStoresSameBuildAnswersAsRebuildingEveryRound) {
   const test::ToolResult rebuilt = test::run_tool("bench_stores", small + " --min-pass-ms 0", dir);
   ASSERT_EQ(rebuilt.code, 0) << rebuilt.err;
   const auto every = test::read_csv(dir + "/out.txt");
-  const test::ToolResult kept = test::run_tool("bench_stores", small + " --same-build --ratio-to fixed_radius/- --min-pass-ms 20", dir);
+  const test::ToolResult kept =
+      test::run_tool("bench_stores", small + " --same-build --ratio-to fixed_radius/- --min-pass-ms 2 --floor", dir);
   ASSERT_EQ(kept.code, 0) << kept.err;
   const auto once = test::read_csv(dir + "/out.txt");
   ASSERT_EQ(every.size(), 3u) << rebuilt.out;
-  ASSERT_EQ(once.size(), every.size()) << kept.out;
+  ASSERT_EQ(once.size(), every.size() + 1) << kept.out;  // and the floor's row, last
+  EXPECT_EQ(kept.err.find("answers differ"), std::string::npos) << kept.err;
+  const std::vector<std::string>& floor = once.back();
+  EXPECT_EQ(floor[test::column(once[0], "store")], "memory_floor");
+  EXPECT_EQ(floor[test::column(once[0], "engine")], "random_line");
+  EXPECT_GE(std::stod(floor[test::column(once[0], "memory_bytes")]), 64.0 * (1 << 20));
+  // One cold read per point is the least any store does: kd_precomputed reads several.
+  EXPECT_LT(std::stod(floor[test::column(once[0], "ns_per_query_batched")]),
+            std::stod(once[1][test::column(once[0], "ns_per_query_batched")]));
   for (std::size_t r = 1; r < every.size(); ++r) {
     for (const char* col : {"store", "engine", "photons_stored", "queries", "checksum", "memory_bytes", "rounds"})
       EXPECT_EQ(once[r][test::column(once[0], col)], every[r][test::column(every[0], col)]) << col << " of row " << r;
@@ -134,18 +143,19 @@ TEST(StoreRegistry, BenchStoresSameBuildAnswersAsRebuildingEveryRound) {
     EXPECT_GE(at(1, med + "_max"), at(1, med)) << path;
     EXPECT_GT(at(1, med + "_min"), 0.0) << path;
   }
-  // A round is one pass with --min-pass-ms 0; otherwise a pass shorter than the span is repeated
-  // (these passes of 4096 points take well under 5 ms, the span is 20 ms; at most 64 passes).
-  for (std::size_t r = 1; r < every.size(); ++r)
-    for (const char* path : {"single", "batched"}) {
-      const std::string col = std::string(path) + "_repeats";
-      EXPECT_EQ(every[r][test::column(every[0], col)], "1") << col << " of row " << r;
+  // A round is one pass with --min-pass-ms 0; otherwise a pass shorter than half the span is
+  // repeated (the floor's pass of 4096 points takes well under 1 ms, the span is 2 ms), at most 64.
+  for (const char* path : {"single", "batched"}) {
+    const std::string col = std::string(path) + "_repeats";
+    for (std::size_t r = 1; r < every.size(); ++r) EXPECT_EQ(every[r][test::column(every[0], col)], "1") << col << " of row " << r;
+    for (std::size_t r = 1; r < once.size(); ++r) {
       const double pass_s = 1e-9 * std::stod(once[r][test::column(once[0], "ns_per_query_" + std::string(path))]) *
                             std::stod(once[r][test::column(once[0], "queries")]);
       const int repeats = std::stoi(once[r][test::column(once[0], col)]);
-      if (pass_s < 0.005) EXPECT_GT(repeats, 1) << col << " of row " << r << " (pass " << pass_s << " s)";
+      if (pass_s < 0.001) EXPECT_GT(repeats, 1) << col << " of row " << r << " (pass " << pass_s << " s)";
       EXPECT_LE(repeats, 64) << col << " of row " << r;
     }
+  }
   const test::ToolResult bad = test::run_tool("bench_stores", small + " --ratio-to kd_precomputed/nosuch", dir);
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--ratio-to: 'kd_precomputed/nosuch' is not a selected store/engine"), std::string::npos) << bad.err;
