@@ -37,6 +37,27 @@ def per_round_speedup(row, col):
     return f"; per round {1 / m:.1f}x ({1 / hi:.1f}-{1 / lo:.1f}, {row['rounds']} rounds)"
 
 
+def against_floor(bench):
+    """(ours, ratio) for the memory-floor row of TABLES, or None without a memory_floor row: the
+    floor's single / batched ns per query (bench_stores --floor: one random cold line read per
+    point), and the fastest octree_splat engine's and kd_precomputed's, each as a multiple of it."""
+    floor = next((r for r in bench if r["store"] == "memory_floor"), None)
+    if floor is None:
+        return None
+    octree = [r for r in bench if r["store"] == "octree_splat"]
+    best = min(octree, key=lambda r: float(r["ns_per_query_batched"]), default=None)
+    kd = next((r for r in bench if r["store"] == "kd_precomputed"), None)
+    cols = ("ns_per_query_single", "ns_per_query_batched")
+    fs, fb = (float(floor[c]) for c in cols)
+    ours, ratio = [f"floor {fs:.0f} / {fb:.0f} ns"], []
+    for label, r in ((f"octree_splat {best['engine']}" if best else "", best), ("kd_precomputed", kd)):
+        if r:
+            s, b = (float(r[c]) for c in cols)
+            ours.append(f"{label} {s:.0f} / {b:.0f} ns")
+            ratio.append(f"{label} {s / fs:.1f}x / {b / fb:.1f}x")
+    return "; ".join(ours), ("; ".join(ratio) + " the floor") if ratio else "-"
+
+
 def term(r, name, signed=False):
     """Column `name` of row r with its 95% interval (column name_ci95), or '-' where it is empty."""
     if not r or not r.get(name):
@@ -289,6 +310,10 @@ def main():
                 add(f"Photon phase on ~3M stored photons, 1 thread, octree {r['engine']} (voxelizing apart; "
                     f"counted in: {pv:.2f} s, {pk / pv:.2f}x)", "3.07x", f"{pk:.2f} s vs {po:.2f} s", f"{pk / po:.2f}x",
                     "bench/stores.csv")
+        floor = against_floor(bench)
+        if floor:
+            add("Query at recorded gather hits against the memory floor (one random cold line read per point, the same "
+                "rounds), single / batched, 1 thread", "not stated", *floor, "bench/stores.csv")
     else:
         missing("Query speed at recorded gather hits", "> 10x", "bench/stores.csv")
 

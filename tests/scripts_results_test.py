@@ -108,6 +108,18 @@ class QuerySpeedup(unittest.TestCase):
         self.assertEqual(T.per_round_speedup(row, "ns_per_query"), "")
 
 
+    def test_against_floor_divides_by_the_floor_row_and_picks_the_fastest_batched_octree(self):
+        import tables as T
+        row = lambda store, engine, single, batched: {"store": store, "engine": engine, "ns_per_query_single": str(single),
+                                                      "ns_per_query_batched": str(batched)}
+        bench = [row("kd_precomputed", "own", 900, 1000), row("octree_splat", "depth9", 200, 60),
+                 row("octree_splat", "depth9_packed", 54, 25), row("memory_floor", "random_line", 27, 20)]
+        ours, ratio = T.against_floor(bench)
+        self.assertEqual(ours, "floor 27 / 20 ns; octree_splat depth9_packed 54 / 25 ns; kd_precomputed 900 / 1000 ns")
+        self.assertEqual(ratio, "octree_splat depth9_packed 2.0x / 1.2x; kd_precomputed 33.3x / 50.0x the floor")
+        self.assertIsNone(T.against_floor(bench[:3]))  # rows from before --floor
+
+
 class GenericPlot(unittest.TestCase):
     """scripts/plot.py on a folder it has never seen: expressions over columns and detail keys."""
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "plot.py")
