@@ -55,7 +55,7 @@ struct Options {
   int rounds = 3;                          // builds and query passes per store, interleaved; best kept
   int min_pass_ms = 100;                   // a round's pass repeated to about this span (PathTimes)
   bool same_build = false;                 // each store built once, then `rounds` interleaved query passes
-  bool floor = false;                      // also time MemoryFloor in every round (row memory_floor/random_line)
+  bool memory_floor = false;               // also time MemoryFloor in every round (row memory_floor/random_line)
   std::string ratio_to;                    // STORE/ENGINE the per-round ratios divide by; empty: the first row
 };
 
@@ -264,7 +264,7 @@ int run_csv(const Options& opt) {
   const std::vector<BenchVariant> selected = selected_variants(opt);  // before the photons: a bad name fails at once
   std::vector<std::string> row_names;  // STORE/ENGINE per row: the selected, then the floor's
   for (const BenchVariant& v : selected) row_names.push_back(v.store + "/" + v.engine);
-  if (opt.floor) row_names.push_back("memory_floor/random_line");
+  if (opt.memory_floor) row_names.push_back("memory_floor/random_line");
   const std::size_t ref = ratio_reference(row_names, opt.ratio_to);
   Workload w = make_workload(opt);
   const std::string stamp = provenance_columns(opt.scene, kPhotonSeed);  // on every row
@@ -307,10 +307,10 @@ int run_csv(const Options& opt) {
     p.checksum = checksum;
   };
   const int rounds = std::max(1, opt.rounds);
-  std::optional<MemoryFloor> floor;  // --floor: timed at the start of every round, after the stores
-  if (opt.floor) floor.emplace();
+  std::optional<MemoryFloor> memory_floor;  // --floor: timed at the start of every round, before the stores
+  if (opt.memory_floor) passes[selected.size()].build.memory_bytes = memory_floor.emplace().memory_bytes();
   auto floor_pass = [&] {
-    if (floor) query_pass(selected.size(), *floor);
+    if (memory_floor) query_pass(selected.size(), *memory_floor);
   };
   if (opt.same_build) {
     for (std::size_t i = 0; i < selected.size(); ++i) {
@@ -348,7 +348,6 @@ int run_csv(const Options& opt) {
   const std::string& ref_name = row_names[ref];
   for (std::size_t i = 0; i < row_names.size(); ++i) {
     const std::string store = row_names[i].substr(0, row_names[i].find('/')), engine = row_names[i].substr(store.size() + 1);
-    if (i == selected.size()) passes[i].build.memory_bytes = floor->memory_bytes();
     const BuildStats& b = passes[i].build;
     const double single = passes[i].single.best(), batched = passes[i].batched.best();
     const std::vector<double> single_r = round_ratios(passes[i].single.round_s, passes[ref].single.round_s),
@@ -389,7 +388,7 @@ int main(int argc, char** argv) {
       ->check(integer_in(1, 1000))->capture_default_str();
   app.add_flag("--same-build", opt.same_build,
                "build each store once and keep all of them; the rounds are interleaved query passes (build_s: the one build)");
-  app.add_flag("--floor", opt.floor,
+  app.add_flag("--floor", opt.memory_floor,
                "also time the memory floor (one random cold line read per point, bench/memory_floor.h) in every round: "
                "row memory_floor/random_line");
   app.add_option("--ratio-to", opt.ratio_to,
