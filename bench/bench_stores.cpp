@@ -24,8 +24,6 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "experiments/lib/command_line.h"
 #include "experiments/lib/provenance.h"
 #include "experiments/lib/query_points.h"
@@ -106,8 +104,7 @@ Workload make_workload(const Options& opt) {
 // twice in a row. The gatherer's hits do not repeat, so a warm pass measures nothing it does.
 void evict_caches() {
   static const std::vector<std::uint64_t> buffer = [] {
-    const long l3 = sysconf(_SC_LEVEL3_CACHE_SIZE);
-    const std::size_t bytes = std::max<std::size_t>(std::size_t{128} << 20, 4 * static_cast<std::size_t>(std::max(0L, l3)));
+    const std::size_t bytes = std::max<std::size_t>(std::size_t{128} << 20, 4 * last_level_cache_bytes());
     return std::vector<std::uint64_t>(bytes / sizeof(std::uint64_t), 1);  // written: real pages, not the zero page
   }();
   std::uint64_t sum = 0;

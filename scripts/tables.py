@@ -50,11 +50,11 @@ def against_floor(bench):
     cols = ("ns_per_query_single", "ns_per_query_batched")
     fs, fb = (float(floor[c]) for c in cols)
     ours, ratio = [f"floor {fs:.0f} / {fb:.0f} ns"], []
-    for label, r in ((f"octree_splat {best['engine']}" if best else "", best), ("kd_precomputed", kd)):
-        if r:
-            s, b = (float(r[c]) for c in cols)
-            ours.append(f"{label} {s:.0f} / {b:.0f} ns")
-            ratio.append(f"{label} {s / fs:.1f}x / {b / fb:.1f}x")
+    for r in (x for x in (best, kd) if x):
+        label = f"{r['store']} {r['engine']}" if r is best else r["store"]
+        s, b = (float(r[c]) for c in cols)
+        ours.append(f"{label} {s:.0f} / {b:.0f} ns")
+        ratio.append(f"{label} {s / fs:.1f}x / {b / fb:.1f}x")
     return "; ".join(ours), ("; ".join(ratio) + " the floor") if ratio else "-"
 
 

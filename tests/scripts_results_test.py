@@ -107,7 +107,6 @@ class QuerySpeedup(unittest.TestCase):
         self.assertEqual(T.per_round_speedup(dict(row, ratio_to="kd_knn/own"), "ns_per_query_single"), "")
         self.assertEqual(T.per_round_speedup(row, "ns_per_query"), "")
 
-
     def test_against_floor_divides_by_the_floor_row_and_picks_the_fastest_batched_octree(self):
         import tables as T
         row = lambda store, engine, single, batched: {"store": store, "engine": engine, "ns_per_query_single": str(single),

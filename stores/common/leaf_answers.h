@@ -58,6 +58,7 @@
 #include <immintrin.h>
 #endif
 
+#include "stores/common/prefetch_ahead.h"
 #include "stores/common/voxel_octree.h"
 
 namespace octgi {
@@ -148,26 +149,12 @@ class LeafAnswers {
     if (home.tag[kSlots - 1] == kEmpty) return false;  // not full: the cell has no more voxels
     return find_spilled(a, n, min_cos, out);
   }
-  // Batched queries, software-pipelined: query i's home line is requested kAhead queries before
-  // find reads it, so about kAhead misses overlap, from the first query of a batch to its last
-  // (requesting a whole chunk first and then reading it waits at every chunk's start). done(i,
-  // address) for each i in order (it calls find).
+  // Batched queries, software-pipelined (for_each_prefetched): query i's home line is requested
+  // kAhead queries before find reads it. done(i, address) for each i in order (it calls find).
   template <std::size_t kAhead = 32, class Position, class Done>
   void for_each_address_batched(std::size_t n, Position&& position, Done&& done) const {
-    Address ahead[kAhead];
-    for (std::size_t i = 0; i < std::min(n, kAhead); ++i) {
-      ahead[i] = address_at(position(i));
-      __builtin_prefetch(line_of(ahead[i]));
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      Address& slot = ahead[i % kAhead];
-      const Address a = slot;
-      if (i + kAhead < n) {
-        slot = address_at(position(i + kAhead));
-        __builtin_prefetch(line_of(slot));
-      }
-      done(i, a);
-    }
+    for_each_prefetched<kAhead, Address>(
+        n, [&](std::size_t i) { return address_at(position(i)); }, [&](const Address& a) { __builtin_prefetch(line_of(a)); }, done);
   }
   std::size_t memory_bytes() const { return lines_.size() * sizeof(Line); }
 
