@@ -130,14 +130,19 @@ double time_in_chunks(std::size_t n, std::size_t chunk, std::vector<double>& chu
   return std::chrono::duration<double>(t0 - start).count();
 }
 
-// One query at a time.
+// One query at a time, the store's lookup mode chosen once for the pass (with_single_lookup).
 template <class S>
 double time_queries(const S& store, const std::vector<QueryPoint>& q, std::size_t chunk, std::vector<double>& chunk_s,
                     double& checksum) {
   Rgb sum(0.0f);
-  const double s = time_in_chunks(q.size(), chunk, chunk_s, [&](std::size_t first, std::size_t end) {
-    for (std::size_t i = first; i < end; ++i) sum += store.irradiance(q[i].position, q[i].normal);
-  });
+  double s = 0;
+  auto pass = [&](const auto& lookup) {
+    s = time_in_chunks(q.size(), chunk, chunk_s, [&](std::size_t first, std::size_t end) {
+      for (std::size_t i = first; i < end; ++i) sum += lookup(q[i].position, q[i].normal);
+    });
+  };
+  if constexpr (IrradianceStore<S>) with_single_lookup(store, pass);
+  else pass([&store](const vec3& x, const vec3& n) { return store.irradiance(x, n); });  // MemoryFloor
   checksum = luminance(sum);
   return s;
 }

@@ -90,6 +90,17 @@ std::vector<typename S::Params> bench_variants() {
   else return {typename S::Params{}};
 }
 
+// A loop of single queries: f(lookup), lookup(x, n) answering as store.irradiance(x, n), bit for
+// bit. A store with lookup modes may define with_single_lookup(f) and pass f a lookup per mode:
+// the mode is then chosen once for the loop, not once per query (explicit loop unswitching, which
+// the compiler does not do for a loop this size), and the loop keeps that mode's constants in
+// registers. Still one query at a time: nothing is prefetched or reordered.
+template <IrradianceStore S, class F>
+void with_single_lookup(const S& store, F&& f) {
+  if constexpr (requires { store.with_single_lookup(f); }) store.with_single_lookup(f);
+  else f([&store](const vec3& x, const vec3& n) { return store.irradiance(x, n); });
+}
+
 // Queries n points through the store's batch path if it has one, one by one otherwise.
 template <IrradianceStore S>
 void query_batch(const S& store, const QueryPoint* q, Rgb* out, std::size_t n) {

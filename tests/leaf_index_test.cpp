@@ -92,10 +92,12 @@ Agreement expect_packed_matches_descent(const S& descent, const S& packed, const
   Agreement a;
   std::vector<Rgb> batch(points.size());
   packed.irradiance_batch(points.data(), batch.data(), batch.size());
+  const std::vector<Rgb> looped = test::single_lookup_answers(packed, points);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Rgb want = descent.irradiance(points[i].position, points[i].normal);
     const Rgb got = packed.irradiance(points[i].position, points[i].normal);
     EXPECT_EQ(got, batch[i]) << "point " << i;
+    EXPECT_EQ(got, looped[i]) << "point " << i;
     const bool want_lit = luminance(want) > 0, got_lit = luminance(got) > 0;
     if (want_lit != got_lit || (want_lit && std::abs(luminance(got) - luminance(want)) > 0.01f * luminance(want))) {
       // Not the same voxel: only a normal test at the threshold may flip.

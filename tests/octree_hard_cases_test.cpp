@@ -300,8 +300,9 @@ TEST(OctreeHardCases, SplatsAreBitIdenticalForOneAndTwoThreadsAndBothPipelinesAg
 
 
 // The batch path keeps many descents in flight and refills slots as queries finish; any batch
-// size, empty cells, points outside the cube and NaN must give exactly the single answers.
-TEST(OctreeHardCases, BatchQueriesAnswerExactlyLikeSingleQueriesForAnyBatchSize) {
+// size, empty cells, points outside the cube and NaN must give exactly the single answers, and
+// so must a loop of single queries through with_single_lookup.
+TEST(OctreeHardCases, BatchAndLoopedQueriesAnswerExactlyLikeSingleQueriesForAnyBatchSize) {
   Scene scene = load_scene(test::scene_path("cornell"));
   KdWaldTracer tracer(scene);
   PhotonParams pp;
@@ -331,6 +332,8 @@ TEST(OctreeHardCases, BatchQueriesAnswerExactlyLikeSingleQueriesForAnyBatchSize)
     std::size_t lit = 0;
     for (std::size_t i = 0; i < q.size(); ++i) lit += (single[i] = s.irradiance(q[i].position, q[i].normal)).r > 0.0f;
     EXPECT_GT(lit, q.size() / 4);
+    const std::vector<Rgb> looped = test::single_lookup_answers(s, q);
+    for (std::size_t i = 0; i < q.size(); ++i) ASSERT_EQ(looped[i], single[i]) << "depth " << depth << " looped query " << i;
     for (std::size_t batch : {std::size_t{1}, std::size_t{7}, std::size_t{32}, std::size_t{33}, std::size_t{64}, q.size()}) {
       std::vector<Rgb> out(q.size(), Rgb(-1.0f));
       for (std::size_t i = 0; i < q.size(); i += batch) s.irradiance_batch(q.data() + i, out.data() + i, std::min(batch, q.size() - i));

@@ -103,6 +103,18 @@ void expect_batch_single_and_other_agree(const S& one, const S& two, const std::
   }
 }
 
+// The answers of one loop of single queries through with_single_lookup (the store's lookup
+// mode chosen once for the loop), in order.
+template <class S>
+std::vector<Rgb> single_lookup_answers(const S& store, const std::vector<QueryPoint>& q) {
+  std::vector<Rgb> out;
+  out.reserve(q.size());
+  with_single_lookup(store, [&](const auto& lookup) {
+    for (const QueryPoint& p : q) out.push_back(lookup(p.position, p.normal));
+  });
+  return out;
+}
+
 inline void report(const char* what, const char* store, const ErrorSummary& e) {
   std::printf("%-22s %-28s points %4zu  mean %+7.3f%%  mean|.| %6.3f%%  max|.| %6.3f%%\n", what, store, e.points,
               100 * e.mean_signed, 100 * e.mean_abs, 100 * e.max_abs);

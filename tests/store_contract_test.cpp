@@ -6,7 +6,8 @@
 //     defaults trade noise for speed; octree_splat's default filter holds only a few photons
 //     at this photon count, its noise is the largest);
 //   point light over a plane (200 points within 2 heights of the light's foot): the same bounds;
-//   batch queries (query_batch) bit-identical to single queries;
+//   batch queries (query_batch) and a loop of single lookups (with_single_lookup) bit-identical
+//     to single queries;
 //   1 and 2 build threads bit-identical answers; a streaming store's chunk-by-chunk build
 //     bit-identical to its list build (the furnace's photons fit one octree_splat stream pass;
 //     across passes the sums differ by rounding only: OctreeHardCases.SplatsAreBitIdentical...);
@@ -86,6 +87,13 @@ TYPED_TEST(StoreContract, BatchQueriesEqualSingleQueries) {
   std::size_t lit = 0;
   for (const Rgb& e : single) lit += luminance(e) > 0;
   EXPECT_GT(lit, q.size() / 2) << "a store that answers black everywhere passes nothing";
+}
+
+TYPED_TEST(StoreContract, LoopedSingleLookupsEqualSingleQueries) {
+  TypeParam store;
+  store.build(test::furnace().scene, test::furnace_photons(), typename TypeParam::Params{});
+  const std::vector<QueryPoint> q = furnace_queries(1000);
+  EXPECT_TRUE(bit_identical(answers(store, q), test::single_lookup_answers(store, q)));
 }
 
 TYPED_TEST(StoreContract, OneAndTwoBuildThreadsGiveBitIdenticalAnswers) {

@@ -33,13 +33,15 @@
 // took 16 ns, an upper bound (those lines mostly held other cells, so its not-found branch
 // mispredicted); 16 more micro-ops a query cost 4% quiet, 30% busy. The hash as three
 // multiplies, 8 instructions fewer, was no faster. Hoisting the table's constants out of the
-// caller's query loop (a by-value copy taken before the store's mode branch, so the loads are
-// on every path and the compiler keeps them in registers): measured in one process against the
-// old loop, interleaved, 15 rounds, 4 processes, the packed single query was 3-8% faster
-// (median new/old 0.924-0.971), and in the busiest stretches the loop with its constants in
-// registers ran 1.26-1.31x faster than the store's; but the descent, which shares the caller's
-// loop, got 5-13% slower (21-62% with the other modes out of line: the constants are saved
-// around the call), so the paper's lookup would pay for it; not kept.
+// caller's query loop: inside store.irradiance they are loaded behind the store's mode branch, so
+// the compiler reloads them per query (about 11 of the query's 21 loads). A by-value copy taken
+// before the mode branch made the packed single query 3-8% faster (in the busiest stretches the
+// loop ran 1.26-1.31x faster) but the descent, sharing the caller's loop, 5-13% slower. So the
+// constants are a Query value, and a loop of single queries goes through with_single_lookup,
+// which gives each mode a loop of its own: the packed loop holds Query in registers (10 loads and
+// about 60 instructions a query), and the descent's loop has no packed constants in it. Measured
+// in one process, 21 interleaved rounds, loop against a call per point (a quiet hour): packed
+// 0.979 [0.910, 1.141], descent 0.920 [0.801, 0.998] (the descent's own loop, no mode tests).
 // Precision: normals to half precision (the normal test's dot to about 5e-4), each channel to
 // 2^-11 relative, values below 2^-39 of the store's largest irradiance to zero: far below any
 // estimate's noise. Depth at most 15; the tag has 28 bits, so the table has at least
@@ -64,101 +66,6 @@
 namespace octgi {
 
 class LeafAnswers {
- public:
-  static constexpr int kMaxDepth = 15;
-  // Where a query looks: its cell's home line and tag.
-  struct Address {
-    std::size_t line = 0;
-    std::uint32_t tag = 0;
-  };
-
-  // voxel(i) -> {normal, irradiance} of voxel i (leaf order; irradiance >= 0). keep_unlit = false
-  // leaves out the voxels whose irradiance is zero, so a query finds the first lit one.
-  template <class Voxel>
-  void build(const VoxelOctree& octree, Voxel&& voxel, bool keep_unlit = true) {
-    if (octree.depth() > kMaxDepth) throw std::invalid_argument("LeafAnswers: depth above 15");
-    depth_ = octree.depth();
-    const int code_bits = 3 * (depth_ + 1);
-    multiplier_ = ((0x9E3779B97F4A7C15ull >> (64 - code_bits)) | 1u) << (64 - code_bits);  // odd mod 2^n, at the top
-    const vec3 o = octree.origin();
-    const float inv_side = 1.0f / octree.voxel_side();  // as VoxelOctree's: the same cells, to the last bit
-    const float origin4[4] = {o.x, o.y, o.z, 0.0f}, inv4[4] = {inv_side, inv_side, inv_side, 1.0f};
-    std::copy(origin4, origin4 + 4, origin4_);
-    std::copy(inv4, inv4 + 4, inv_side4_);
-    std::fill(outside4_, outside4_ + 4, 1u << depth_);
-    float largest = 0.0f;
-    for (std::size_t i = 0; i < octree.voxel_count(); ++i) {
-      const Rgb e = voxel(i).second;
-      largest = std::max({largest, e.r, e.g, e.b});
-    }
-    // A power of two puts the largest value in [2^14, 2^15): halves hold it with room, and the
-    // scale is exact both ways.
-    int e = 0;
-    std::frexp(largest > 0.0f && std::isfinite(largest) ? largest : 1.0f, &e);
-    to_half_scale_ = std::ldexp(1.0f, 15 - e);
-    from_half_scale_ = std::ldexp(1.0f, e - 15);
-    // At most half full. A voxel spilled more than kMaxSpill lines from home cannot be tagged:
-    // double the table and refill (never seen at half load; it bounds the probe sequence).
-    std::size_t lines = std::bit_ceil(std::max<std::size_t>(4, 2 * octree.voxel_count() / kSlots));
-    lines = std::max(lines, std::size_t{1} << std::max(0, code_bits - kTagBits));
-    while (!fill(octree, voxel, keep_unlit, lines)) lines *= 2;
-  }
-
-  // The address of x's cell. A point outside the cube (where VoxelOctree::cell_of finds no cell)
-  // gets the coordinate 2^D on the axes where it is out, a cell no voxel has: its tag matches
-  // nothing, with no test on the query's path.
-  Address address_at(const vec3& x) const {
-#if defined(OCTGI_LEAF_ANSWERS_SIMD)
-    const __m128 f = _mm_floor_ps(_mm_mul_ps(_mm_sub_ps(load3(x), _mm_load_ps(origin4_)), _mm_load_ps(inv_side4_)));
-    // Negative, NaN and huge: cvttps2dq gives a negative or 0x80000000, unsigned above 2^D.
-    const __m128i c = _mm_min_epu32(_mm_cvttps_epi32(f), _mm_load_si128(reinterpret_cast<const __m128i*>(outside4_)));
-    const std::uint64_t xy = static_cast<std::uint64_t>(_mm_cvtsi128_si64(c));
-    const std::uint32_t cell[3] = {static_cast<std::uint32_t>(xy), static_cast<std::uint32_t>(xy >> 32), static_cast<std::uint32_t>(_mm_extract_epi32(c, 2))};
-#else
-    const vec3 f = glm::floor((x - vec3(origin4_[0], origin4_[1], origin4_[2])) * inv_side4_[0]);
-    const float out = static_cast<float>(1u << depth_);
-    auto axis = [&](float t) { return t >= 0.0f && t < out ? static_cast<std::uint32_t>(t) : 1u << depth_; };  // NaN: out
-    const std::uint32_t cell[3] = {axis(f.x), axis(f.y), axis(f.z)};
-#endif
-    return address_of(cell);
-  }
-  // Cell coordinates in [0, 2^D] (2^D: outside) as a code of 3(D + 1) bits; the product's bits
-  // sit at the top of 64: the home is its top line_bits bits (with more lines than codes, the
-  // homes spread out), the tag the next bits, at most 28.
-  Address address_of(const std::uint32_t c[3]) const {
-    const int s = depth_ + 1;
-    const std::uint64_t code = (static_cast<std::uint64_t>(c[2]) << (2 * s)) | (static_cast<std::uint64_t>(c[1]) << s) | c[0];
-    const std::uint64_t h = code * multiplier_;
-    return {static_cast<std::size_t>(h >> home_shift_), static_cast<std::uint32_t>((h << line_bits_) >> (64 - kTagBits))};
-  }
-  const void* line_of(const Address& a) const { return &lines_[a.line]; }  // to prefetch
-  // A normal as the table's normal test sees it (to compute its test outside the table).
-  static vec3 stored_normal(const vec3& n) {
-    return vec3(half_to_float(signed_half(n.x)), half_to_float(signed_half(n.y)), half_to_float(signed_half(n.z)));
-  }
-
-  // The first voxel of the cell (leaf order) whose stored normal's dot with n exceeds min_cos;
-  // found: its irradiance.
-  [[gnu::always_inline]] bool find(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
-    const Line& home = lines_[a.line];
-    const unsigned m = matches(home, a.tag, n, min_cos);
-    if (m != 0) [[likely]] {
-      out = irradiance(home, std::countr_zero(m));
-      return true;
-    }
-    if (home.tag[kSlots - 1] == kEmpty) return false;  // not full: the cell has no more voxels
-    return find_spilled(a, n, min_cos, out);
-  }
-  // Batched queries, software-pipelined (for_each_prefetched): query i's home line is requested
-  // kAhead queries before find reads it. done(i, address) for each i in order (it calls find).
-  template <std::size_t kAhead = 32, class Position, class Done>
-  void for_each_address_batched(std::size_t n, Position&& position, Done&& done) const {
-    for_each_prefetched<kAhead, Address>(
-        n, [&](std::size_t i) { return address_at(position(i)); }, [&](const Address& a) { __builtin_prefetch(line_of(a)); }, done);
-  }
-  std::size_t memory_bytes() const { return lines_.size() * sizeof(Line); }
-
- private:
   static constexpr int kSlots = 4, kTagBits = 28, kMaxSpill = 14;
   static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;  // spill 15: no voxel's tag
   // One cache line: slot j is tag[j], the halves half[3j..3j+2] and the normal (nx[j], ny[j],
@@ -170,6 +77,162 @@ class LeafAnswers {
   };
   static_assert(sizeof(Line) == 64);
 
+ public:
+  static constexpr int kMaxDepth = 15;
+  // Where a query looks: its cell's home line and tag.
+  struct Address {
+    std::size_t line = 0;
+    std::uint32_t tag = 0;
+  };
+
+  // The query, with every constant it reads held by value (about 100 bytes, trivially
+  // copyable): a loop of queries through a local copy keeps them in registers, where through
+  // the table the compiler reloads them per query wherever the load is conditional (a store's
+  // mode branch). Reloads cost window slots, and a single query overlaps its neighbours' misses
+  // only as far as the window reaches. Valid while its LeafAnswers lives and is not rebuilt.
+  class Query {
+   public:
+    // The address of x's cell. A point outside the cube (where VoxelOctree::cell_of finds no
+    // cell) gets the coordinate 2^D on the axes where it is out, a cell no voxel has: its tag
+    // matches nothing, with no test on the query's path.
+    Address address_at(const vec3& x) const {
+#if defined(OCTGI_LEAF_ANSWERS_SIMD)
+      const __m128 f = _mm_floor_ps(_mm_mul_ps(_mm_sub_ps(load3(x), _mm_load_ps(origin4_)), _mm_load_ps(inv_side4_)));
+      // Negative, NaN and huge: cvttps2dq gives a negative or 0x80000000, unsigned above 2^D.
+      const __m128i c = _mm_min_epu32(_mm_cvttps_epi32(f), _mm_load_si128(reinterpret_cast<const __m128i*>(outside4_)));
+      const std::uint64_t xy = static_cast<std::uint64_t>(_mm_cvtsi128_si64(c));
+      const std::uint32_t cell[3] = {static_cast<std::uint32_t>(xy), static_cast<std::uint32_t>(xy >> 32), static_cast<std::uint32_t>(_mm_extract_epi32(c, 2))};
+#else
+      const vec3 f = glm::floor((x - vec3(origin4_[0], origin4_[1], origin4_[2])) * inv_side4_[0]);
+      const float out = static_cast<float>(1u << depth_);
+      auto axis = [&](float t) { return t >= 0.0f && t < out ? static_cast<std::uint32_t>(t) : 1u << depth_; };  // NaN: out
+      const std::uint32_t cell[3] = {axis(f.x), axis(f.y), axis(f.z)};
+#endif
+      return address_of(cell);
+    }
+    // Cell coordinates in [0, 2^D] (2^D: outside) as a code of 3(D + 1) bits; the product's bits
+    // sit at the top of 64: the home is its top line_bits bits (with more lines than codes, the
+    // homes spread out), the tag the next bits, at most 28.
+    Address address_of(const std::uint32_t c[3]) const {
+      const int s = depth_ + 1;
+      const std::uint64_t code = (static_cast<std::uint64_t>(c[2]) << (2 * s)) | (static_cast<std::uint64_t>(c[1]) << s) | c[0];
+      const std::uint64_t h = code * multiplier_;
+      return {static_cast<std::size_t>(h >> home_shift_), static_cast<std::uint32_t>((h << line_bits_) >> (64 - kTagBits))};
+    }
+    const void* line_of(const Address& a) const { return lines_ + a.line; }  // to prefetch
+    // The first voxel of the cell (leaf order) whose stored normal's dot with n exceeds min_cos;
+    // found: its irradiance.
+    [[gnu::always_inline]] bool find(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
+      const Line& home = lines_[a.line];
+      const unsigned m = matches(home, a.tag, n, min_cos);
+      if (m != 0) [[likely]] {
+        out = irradiance(home, std::countr_zero(m));
+        return true;
+      }
+      if (home.tag[kSlots - 1] == kEmpty) return false;  // not full: the cell has no more voxels
+      return find_spilled(a, n, min_cos, out);
+    }
+
+   private:
+    friend class LeafAnswers;
+    // The rare path: the next lines' voxels spilled from this home, while lines are full.
+    bool find_spilled(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
+      std::size_t line = a.line;
+      for (std::uint32_t spill = 1; spill <= kMaxSpill; ++spill) {
+        line = (line + 1) & line_mask_;
+        const Line& l = lines_[line];
+        if (const unsigned m = matches(l, a.tag | (spill << kTagBits), n, min_cos); m != 0) {
+          out = irradiance(l, std::countr_zero(m));
+          return true;
+        }
+        if (l.tag[kSlots - 1] == kEmpty) return false;
+      }
+      return false;
+    }
+    Rgb irradiance(const Line& l, int j) const {
+#if defined(OCTGI_LEAF_ANSWERS_SIMD)
+      // Eight bytes from the slot's halves: the fourth half is the next slot's (or, for the last
+      // slot, the first normal's x), multiplied and dropped.
+      std::uint64_t bits;
+      std::memcpy(&bits, reinterpret_cast<const unsigned char*>(&l) + offsetof(Line, half) + 6 * j, 8);
+      const __m128 v = _mm_cvtph_ps(_mm_cvtsi64_si128(static_cast<long long>(bits)));
+      alignas(16) float f[4];
+      _mm_store_ps(f, _mm_mul_ps(v, _mm_set1_ps(from_half_scale_)));
+      return Rgb(f[0], f[1], f[2]);
+#else
+      return Rgb(half_to_float(l.half[3 * j]), half_to_float(l.half[3 * j + 1]), half_to_float(l.half[3 * j + 2])) *
+             from_half_scale_;
+#endif
+    }
+    // The cube's origin, 1 / voxel side, 2^D, as the vector code loads them.
+    alignas(16) float origin4_[4] = {}, inv_side4_[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+    alignas(16) std::uint32_t outside4_[4] = {2, 2, 2, 2};
+    std::uint64_t multiplier_ = 1;
+    int depth_ = 1, line_bits_ = 2, home_shift_ = 62;  // home_shift_ = 64 - line_bits_, kept for the query
+    const Line* lines_ = nullptr;
+    std::size_t line_mask_ = 0;  // lines - 1
+    float from_half_scale_ = 1.0f;
+  };
+
+  // voxel(i) -> {normal, irradiance} of voxel i (leaf order; irradiance >= 0). keep_unlit = false
+  // leaves out the voxels whose irradiance is zero, so a query finds the first lit one.
+  template <class Voxel>
+  void build(const VoxelOctree& octree, Voxel&& voxel, bool keep_unlit = true) {
+    if (octree.depth() > kMaxDepth) throw std::invalid_argument("LeafAnswers: depth above 15");
+    Query& q = query_;
+    q.depth_ = octree.depth();
+    const int code_bits = 3 * (q.depth_ + 1);
+    q.multiplier_ = ((0x9E3779B97F4A7C15ull >> (64 - code_bits)) | 1u) << (64 - code_bits);  // odd mod 2^n, at the top
+    const vec3 o = octree.origin();
+    const float inv_side = 1.0f / octree.voxel_side();  // as VoxelOctree's: the same cells, to the last bit
+    const float origin4[4] = {o.x, o.y, o.z, 0.0f}, inv4[4] = {inv_side, inv_side, inv_side, 1.0f};
+    std::copy(origin4, origin4 + 4, q.origin4_);
+    std::copy(inv4, inv4 + 4, q.inv_side4_);
+    std::fill(q.outside4_, q.outside4_ + 4, 1u << q.depth_);
+    float largest = 0.0f;
+    for (std::size_t i = 0; i < octree.voxel_count(); ++i) {
+      const Rgb e = voxel(i).second;
+      largest = std::max({largest, e.r, e.g, e.b});
+    }
+    // A power of two puts the largest value in [2^14, 2^15): halves hold it with room, and the
+    // scale is exact both ways.
+    int e = 0;
+    std::frexp(largest > 0.0f && std::isfinite(largest) ? largest : 1.0f, &e);
+    to_half_scale_ = std::ldexp(1.0f, 15 - e);
+    q.from_half_scale_ = std::ldexp(1.0f, e - 15);
+    // At most half full. A voxel spilled more than kMaxSpill lines from home cannot be tagged:
+    // double the table and refill (never seen at half load; it bounds the probe sequence).
+    std::size_t lines = std::bit_ceil(std::max<std::size_t>(4, 2 * octree.voxel_count() / kSlots));
+    lines = std::max(lines, std::size_t{1} << std::max(0, code_bits - kTagBits));
+    while (!fill(octree, voxel, keep_unlit, lines)) lines *= 2;
+  }
+
+  // The query by value (see Query), and the same calls on the table itself.
+  Query query() const {
+    Query q = query_;
+    q.lines_ = lines_.data();  // taken here, so a moved LeafAnswers hands out its own lines
+    return q;
+  }
+  Address address_at(const vec3& x) const { return query_.address_at(x); }
+  Address address_of(const std::uint32_t c[3]) const { return query_.address_of(c); }
+  const void* line_of(const Address& a) const { return &lines_[a.line]; }
+  [[gnu::always_inline]] bool find(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
+    return query().find(a, n, min_cos, out);
+  }
+  // A normal as the table's normal test sees it (to compute its test outside the table).
+  static vec3 stored_normal(const vec3& n) {
+    return vec3(half_to_float(signed_half(n.x)), half_to_float(signed_half(n.y)), half_to_float(signed_half(n.z)));
+  }
+  // Batched queries, software-pipelined (for_each_prefetched): query i's home line is requested
+  // kAhead queries before find reads it. done(i, address) for each i in order (it calls find).
+  template <std::size_t kAhead = 32, class Position, class Done>
+  void for_each_address_batched(std::size_t n, Position&& position, Done&& done) const {
+    for_each_prefetched<kAhead, Address>(
+        n, [&](std::size_t i) { return address_at(position(i)); }, [&](const Address& a) { __builtin_prefetch(line_of(a)); }, done);
+  }
+  std::size_t memory_bytes() const { return lines_.size() * sizeof(Line); }
+
+ private:
 #if defined(OCTGI_LEAF_ANSWERS_SIMD)
   // x, y, z and 0 in a register, reading no byte past z.
   static __m128 load3(const vec3& v) {
@@ -196,20 +259,6 @@ class LeafAnswers {
     return m;
 #endif
   }
-  // The rare path: the next lines' voxels spilled from this home, while lines are full.
-  bool find_spilled(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
-    std::size_t line = a.line;
-    for (std::uint32_t spill = 1; spill <= kMaxSpill; ++spill) {
-      line = (line + 1) & (lines_.size() - 1);
-      const Line& l = lines_[line];
-      if (const unsigned m = matches(l, a.tag | (spill << kTagBits), n, min_cos); m != 0) {
-        out = irradiance(l, std::countr_zero(m));
-        return true;
-      }
-      if (l.tag[kSlots - 1] == kEmpty) return false;
-    }
-    return false;
-  }
   // Leaves in leaf order, each cell's voxels along its probe sequence. The homes are random
   // lines of a table far larger than the caches: each home is requested kAhead leaves before it
   // is filled (the fill order, and so the table, unchanged), the leaves in between held in a
@@ -217,8 +266,9 @@ class LeafAnswers {
   // this kind of VM cost more than the walk: Figure 1's listing took 10-14 ms of the 38).
   template <class Voxel>
   bool fill(const VoxelOctree& octree, Voxel& voxel, bool keep_unlit, std::size_t lines) {
-    line_bits_ = std::countr_zero(lines);
-    home_shift_ = 64 - line_bits_;
+    query_.line_bits_ = std::countr_zero(lines);
+    query_.home_shift_ = 64 - query_.line_bits_;
+    query_.line_mask_ = lines - 1;
     lines_.assign(lines, Line{});
     struct Leaf {
       Address home;
@@ -245,9 +295,9 @@ class LeafAnswers {
     Leaf ring[kAhead];
     std::size_t walked = 0;
     bool placed = true;
-    const std::uint32_t top = (1u << depth_) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
+    const std::uint32_t top = (1u << query_.depth_) - 1, lo[3] = {0, 0, 0}, hi[3] = {top, top, top};
     octree.for_each_leaf_in_range(lo, hi, [&](std::uint32_t first, std::uint32_t count, const std::uint32_t* c) {
-      const Leaf leaf{address_of(c), first, count};
+      const Leaf leaf{query_.address_of(c), first, count};
       __builtin_prefetch(&lines_[leaf.home.line], 1);
       Leaf& slot = ring[walked++ % kAhead];
       if (walked > kAhead && placed) placed = place(slot);  // the leaf kAhead before this one
@@ -266,22 +316,6 @@ class LeafAnswers {
     l.nx[j] = hn[0], l.ny[j] = hn[1], l.nz[j] = hn[2];
     l.half[3 * j] = he[0], l.half[3 * j + 1] = he[1], l.half[3 * j + 2] = he[2];
   }
-  Rgb irradiance(const Line& l, int j) const {
-#if defined(OCTGI_LEAF_ANSWERS_SIMD)
-    // Eight bytes from the slot's halves: the fourth half is the next slot's (or, for the last
-    // slot, the first normal's x), multiplied and dropped.
-    std::uint64_t bits;
-    std::memcpy(&bits, reinterpret_cast<const unsigned char*>(&l) + offsetof(Line, half) + 6 * j, 8);
-    const __m128 v = _mm_cvtph_ps(_mm_cvtsi64_si128(static_cast<long long>(bits)));
-    alignas(16) float f[4];
-    _mm_store_ps(f, _mm_mul_ps(v, _mm_set1_ps(from_half_scale_)));
-    return Rgb(f[0], f[1], f[2]);
-#else
-    return Rgb(half_to_float(l.half[3 * j]), half_to_float(l.half[3 * j + 1]), half_to_float(l.half[3 * j + 2])) *
-           from_half_scale_;
-#endif
-  }
-
  public:
   // The half conversions, public for their tests. Four values as halves, as float_to_half (is_signed: signed_half) gives them value for value:
   // with F16C one clamp and one conversion instruction (the scalar pair was most of filling the
@@ -322,14 +356,11 @@ class LeafAnswers {
     const float magnitude = e == 0 ? static_cast<float>(m) * (1.0f / 16777216.0f) : std::bit_cast<float>(((e + 112u) << 23) | (m << 13));
     return (h & 0x8000u) ? -magnitude : magnitude;
   }
+
  private:
-  int depth_ = 1, line_bits_ = 2, home_shift_ = 62;  // home_shift_ = 64 - line_bits_, kept for the query
-  // The query's constants as it loads them: the cube's origin, 1 / voxel side, 2^D.
-  alignas(16) float origin4_[4] = {}, inv_side4_[4] = {1.0f, 1.0f, 1.0f, 1.0f};
-  alignas(16) std::uint32_t outside4_[4] = {2, 2, 2, 2};
-  std::uint64_t multiplier_ = 1;
+  Query query_;  // its lines_ is set by query()
   big_vector<Line> lines_;
-  float to_half_scale_ = 1.0f, from_half_scale_ = 1.0f;
+  float to_half_scale_ = 1.0f;
 };
 
 }  // namespace octgi

@@ -63,6 +63,19 @@ class KdToOctreeStore {
     if (packed_) return packed_answer(answers_.address_at(x), x, n);
     return answer(octree_.leaf_entry(x), x, n);
   }
+  // As octree_splat's: a lookup per index, the packed one holding the table's query constants by value.
+  template <class F>
+  void with_single_lookup(F&& f) const {
+    if (packed_) {
+      f([this, q = answers_.query()](const vec3& x, const vec3& n) {
+        Rgb out(0.0f);
+        if (q.find(q.address_at(x), n, query_cos_, out)) return out;
+        return fallback_ ? mip_fallback(x, n) : out;
+      });
+    } else {
+      f([this](const vec3& x, const vec3& n) { return answer(octree_.leaf_entry(x), x, n); });
+    }
+  }
   // octree_splat's batched descents (VoxelOctree::leaf_entries_batched); the same answers.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
   std::size_t memory_bytes() const {

@@ -142,6 +142,24 @@ class OctreeSplatStore {
     if (filtered_) return filtered_lookup(x, n);
     return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
   }
+  // f(lookup) for a loop of single queries (see octgi::with_single_lookup): a lookup per mode,
+  // each irradiance's branch for it; the packed one holds the table's query constants by value.
+  template <class F>
+  void with_single_lookup(F&& f) const {
+    if (packed_ready_) {
+      f([q = answers_.query(), min_cos = query_cos_](const vec3& x, const vec3& n) {
+        Rgb out(0.0f);
+        q.find(q.address_at(x), n, min_cos, out);
+        return out;
+      });
+    } else if (filtered_) {
+      f([this](const vec3& x, const vec3& n) { return filtered_lookup(x, n); });
+    } else if (use_hash_) {
+      f([this](const vec3& x, const vec3& n) { return lookup(hash_.entry(x), n); });
+    } else {
+      f([this](const vec3& x, const vec3& n) { return lookup(octree_.leaf_entry(x), n); });
+    }
+  }
   // Up to 32 descents in flight, each advanced one prefetched level per visit and refilled with
   // the next query when it finishes: about 32 independent cache misses in flight instead of one.
   void irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
