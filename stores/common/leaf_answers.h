@@ -126,7 +126,7 @@ class LeafAnswers {
       const Line& home = lines_[a.line];
       const unsigned m = matches(home, a.tag, n, min_cos);
       if (m != 0) [[likely]] {
-        out = irradiance(home, std::countr_zero(m));
+        out = irradiance(home, static_cast<unsigned>(std::countr_zero(m)));
         return true;
       }
       if (home.tag[kSlots - 1] == kEmpty) return false;  // not full: the cell has no more voxels
@@ -142,19 +142,20 @@ class LeafAnswers {
         line = (line + 1) & line_mask_;
         const Line& l = lines_[line];
         if (const unsigned m = matches(l, a.tag | (spill << kTagBits), n, min_cos); m != 0) {
-          out = irradiance(l, std::countr_zero(m));
+          out = irradiance(l, static_cast<unsigned>(std::countr_zero(m)));
           return true;
         }
         if (l.tag[kSlots - 1] == kEmpty) return false;
       }
       return false;
     }
-    Rgb irradiance(const Line& l, int j) const {
+    // j unsigned: its offset then folds into the read's address (no sign extension).
+    Rgb irradiance(const Line& l, unsigned j) const {
 #if defined(OCTGI_LEAF_ANSWERS_SIMD)
       // Eight bytes from the slot's halves: the fourth half is the next slot's (or, for the last
       // slot, the first normal's x), multiplied and dropped.
       std::uint64_t bits;
-      std::memcpy(&bits, reinterpret_cast<const unsigned char*>(&l) + offsetof(Line, half) + 6 * j, 8);
+      std::memcpy(&bits, reinterpret_cast<const unsigned char*>(&l) + offsetof(Line, half) + 6 * std::size_t{j}, 8);
       const __m128 v = _mm_cvtph_ps(_mm_cvtsi64_si128(static_cast<long long>(bits)));
       alignas(16) float f[4];
       _mm_store_ps(f, _mm_mul_ps(v, _mm_set1_ps(from_half_scale_)));
