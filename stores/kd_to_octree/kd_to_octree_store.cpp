@@ -90,7 +90,7 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
 void KdToOctreeStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size_t n) const {
   if (packed_) {
     answers_.for_each_address_batched(
-        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_answer(a, q[i].position, q[i].normal); });
+        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_answer(answers_, a, q[i].position, q[i].normal); });
     return;
   }
   octree_.leaf_entries_batched(

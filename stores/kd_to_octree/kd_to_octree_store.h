@@ -60,18 +60,14 @@ class KdToOctreeStore {
   // Inline, as octree_splat's: a call per query would add instructions to the window that the
   // next queries' misses need (single queries overlap only as far as the window reaches).
   Rgb irradiance(const vec3& x, const vec3& n) const {
-    if (packed_) return packed_answer(answers_.address_at(x), x, n);
+    if (packed_) return packed_answer(answers_, answers_.address_at(x), x, n);
     return answer(octree_.leaf_entry(x), x, n);
   }
   // As octree_splat's: a lookup per index, the packed one holding the table's query constants by value.
   template <class F>
   void with_single_lookup(F&& f) const {
     if (packed_) {
-      f([this, q = answers_.query()](const vec3& x, const vec3& n) {
-        Rgb out(0.0f);
-        if (q.find(q.address_at(x), n, query_cos_, out)) return out;
-        return fallback_ ? mip_fallback(x, n) : out;
-      });
+      f([this, q = answers_.query()](const vec3& x, const vec3& n) { return packed_answer(q, q.address_at(x), x, n); });
     } else {
       f([this](const vec3& x, const vec3& n) { return answer(octree_.leaf_entry(x), x, n); });
     }
@@ -92,9 +88,10 @@ class KdToOctreeStore {
     Rgb irradiance;
     bool filled() const { return irradiance.r > 0 || irradiance.g > 0 || irradiance.b > 0; }
   };
-  Rgb packed_answer(const LeafAnswers::Address& a, const vec3& x, const vec3& n) const {
+  template <class Table>  // LeafAnswers, or its Query by value
+  Rgb packed_answer(const Table& table, const LeafAnswers::Address& a, const vec3& x, const vec3& n) const {
     Rgb out(0.0f);
-    if (answers_.find(a, n, query_cos_, out)) return out;
+    if (table.find(a, n, query_cos_, out)) return out;
     return fallback_ ? mip_fallback(x, n) : out;
   }
   // The leaf's matching filled voxel (found by octree_splat's descent, the shared fast path), else

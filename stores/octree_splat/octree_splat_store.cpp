@@ -235,7 +235,7 @@ void OctreeSplatStore::irradiance_batch(const QueryPoint* q, Rgb* out, std::size
   }
   if (packed_ready_) {  // before finish(), the descent's black answers below
     answers_.for_each_address_batched(
-        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_lookup(a, q[i].normal); });
+        n, [&](std::size_t i) -> const vec3& { return q[i].position; }, [&](std::size_t i, const LeafAnswers::Address& a) { out[i] = packed_lookup(answers_, a, q[i].normal, query_cos_); });
     return;
   }
   octree_.leaf_entries_batched(

@@ -138,7 +138,7 @@ class OctreeSplatStore {
   BuildStats finish();
 
   Rgb irradiance(const vec3& x, const vec3& n) const {
-    if (packed_ready_) return packed_lookup(answers_.address_at(x), n);
+    if (packed_ready_) return packed_lookup(answers_, answers_.address_at(x), n, query_cos_);
     if (filtered_) return filtered_lookup(x, n);
     return lookup(use_hash_ ? hash_.entry(x) : octree_.leaf_entry(x), n);
   }
@@ -147,11 +147,7 @@ class OctreeSplatStore {
   template <class F>
   void with_single_lookup(F&& f) const {
     if (packed_ready_) {
-      f([q = answers_.query(), min_cos = query_cos_](const vec3& x, const vec3& n) {
-        Rgb out(0.0f);
-        q.find(q.address_at(x), n, min_cos, out);
-        return out;
-      });
+      f([q = answers_.query(), min_cos = query_cos_](const vec3& x, const vec3& n) { return packed_lookup(q, q.address_at(x), n, min_cos); });
     } else if (filtered_) {
       f([this](const vec3& x, const vec3& n) { return filtered_lookup(x, n); });
     } else if (use_hash_) {
@@ -208,9 +204,10 @@ class OctreeSplatStore {
   std::size_t pilot_cell(const vec3& p) const;
   std::size_t pilot_cell(const std::uint32_t c[3]) const;
   void hash_batch(const QueryPoint* q, Rgb* out, std::size_t n) const;
-  Rgb packed_lookup(const LeafAnswers::Address& a, const vec3& n) const {
+  template <class Table>  // LeafAnswers, or its Query by value
+  static Rgb packed_lookup(const Table& table, const LeafAnswers::Address& a, const vec3& n, float min_cos) {
     Rgb out(0.0f);
-    answers_.find(a, n, query_cos_, out);
+    table.find(a, n, min_cos, out);
     return out;
   }
   int group_shift(std::size_t photons) const;
