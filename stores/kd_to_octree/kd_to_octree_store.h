@@ -101,7 +101,9 @@ class KdToOctreeStore {
       if (const Voxel* vox = match(leaf, n)) return vox->irradiance;
     return fallback_ ? mip_fallback(x, n) : Rgb(0.0f);
   }
-  [[gnu::pure]] Rgb mip_fallback(const vec3& x, const vec3& n) const;  // reads only: see octree_splat's filtered_lookup
+  // Reads only (see octree_splat's filtered_lookup); cold: the rare path, so a query loop keeps
+  // its registers for the leaf's own voxels.
+  [[gnu::pure, gnu::cold]] Rgb mip_fallback(const vec3& x, const vec3& n) const;
   const Voxel* match(std::uint32_t entry, const vec3& n) const {
     const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
     for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
