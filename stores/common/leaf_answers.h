@@ -119,7 +119,6 @@ class LeafAnswers {
       const std::uint64_t h = code * multiplier_;
       return {static_cast<std::size_t>(h >> home_shift_), static_cast<std::uint32_t>((h << line_bits_) >> (64 - kTagBits))};
     }
-    const void* line_of(const Address& a) const { return lines_ + a.line; }  // to prefetch
     // The first voxel of the cell (leaf order) whose stored normal's dot with n exceeds min_cos;
     // found: its irradiance.
     [[gnu::always_inline]] bool find(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
@@ -216,7 +215,7 @@ class LeafAnswers {
   }
   Address address_at(const vec3& x) const { return query_.address_at(x); }
   Address address_of(const std::uint32_t c[3]) const { return query_.address_of(c); }
-  const void* line_of(const Address& a) const { return &lines_[a.line]; }
+  const void* line_of(const Address& a) const { return &lines_[a.line]; }  // to prefetch
   [[gnu::always_inline]] bool find(const Address& a, const vec3& n, float min_cos, Rgb& out) const {
     return query().find(a, n, min_cos, out);
   }
