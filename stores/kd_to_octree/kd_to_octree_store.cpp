@@ -2,6 +2,7 @@
 #include "stores/kd_to_octree/kd_to_octree_store.h"
 
 #include <chrono>
+#include <limits>
 
 #include "tracer/core/parallel.h"
 
@@ -74,6 +75,11 @@ BuildStats KdToOctreeStore::build(const Scene& scene, const PhotonList& photons,
   for (std::uint32_t o = 0; o < 8; ++o) reduce(reduce, o, 1, scratch);
   packed_ = params.index == "packed";
   if (packed_) answers_.build(octree_, [&](std::size_t i) { return std::pair(voxels_[i].normal, voxels_[i].irradiance); }, false);
+  // An unfilled leaf voxel's normal becomes NaN, as the packed table leaves it out: no query
+  // normal passes dot(NaN, n) > query_cos, so match() finds the first filled matching voxel
+  // without a filled() test, with octree_splat's loop (the MIP levels above are built).
+  for (std::size_t i = 0; i < n; ++i)
+    if (!voxels_[i].filled()) voxels_[i].normal = vec3(std::numeric_limits<float>::quiet_NaN());
   auto t3 = std::chrono::steady_clock::now();
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   BuildStats s;

@@ -82,7 +82,8 @@ class KdToOctreeStore {
 
  private:
   // The query-time voxel, octree_splat's 24 bytes: a voxel is filled (weight > 0 in the MIP sums)
-  // exactly when its irradiance is not zero, so the weight is not stored.
+  // exactly when its irradiance is not zero, so the weight is not stored. Once built, an unfilled
+  // leaf voxel's normal is NaN, so no query matches it.
   struct Voxel {
     vec3 normal;
     Rgb irradiance;
@@ -107,7 +108,7 @@ class KdToOctreeStore {
   const Voxel* match(std::uint32_t entry, const vec3& n) const {
     const Voxel* v = voxels_.data() + VoxelOctree::first_voxel(entry);
     for (std::uint32_t i = 0, e = VoxelOctree::voxel_run(entry); i < e; ++i)
-      if (glm::dot(v[i].normal, n) > query_cos_ && v[i].filled()) return v + i;
+      if (glm::dot(v[i].normal, n) > query_cos_) return v + i;  // an unfilled voxel's normal is NaN (build)
     return nullptr;
   }
   VoxelOctree octree_;
