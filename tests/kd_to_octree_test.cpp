@@ -18,8 +18,6 @@
 namespace octgi {
 namespace {
 
-bool lit(const Rgb& c) { return c.r > 0 || c.g > 0 || c.b > 0; }
-
 struct Reference {
   enum Kind { kNoLeaf, kNoMatch, kOnlyUnfilledMatch, kFilledMatch };
   Kind kind = kNoLeaf;
@@ -36,7 +34,7 @@ Reference reference(const VoxelOctree& octree, const KdKnnStore& knn, const Quer
   for (std::uint32_t i = VoxelOctree::first_voxel(entry), e = i + VoxelOctree::voxel_run(entry); i < e; ++i) {
     if (!(glm::dot(octree.normals()[i], q.normal) > query_cos)) continue;
     const Rgb fill = knn.irradiance(octree.surface_points()[i], octree.normals()[i]);
-    if (!lit(fill)) {
+    if (!(max_component(fill) > 0)) {
       r.kind = Reference::kOnlyUnfilledMatch;
       r.unfilled_before = true;
       continue;
@@ -105,27 +103,28 @@ TEST(KdToOctree, DescentAnswersTheLeafsFirstFilledMatchingVoxelElseBlack) {
     EXPECT_GT(counts[Reference::kOnlyUnfilledMatch], 50u);            // and unlit ones
     skipped_total += skipped;
   }
-  EXPECT_GT(skipped_total, 0u);   // and answers found past an unfilled voxel
+  EXPECT_GT(skipped_total, 0u);  // and answers found past an unfilled voxel
 }
 
 TEST(KdToOctree, MipFallbackAnswersWhereTheLeafsOnlyMatchesAreUnfilled) {
   Fixture f;
+  const KdToOctreeParams p = short_reach_params(true);
   KdToOctreeStore with, without;
-  with.build(f.scene, f.photons, short_reach_params(true), BuildContext{2});
+  with.build(f.scene, f.photons, p, BuildContext{2});
   without.build(f.scene, f.photons, short_reach_params(false), BuildContext{1});
   KdKnnStore knn;
-  knn.build(f.scene, f.photons, short_reach_params(true).knn, BuildContext{1});
+  knn.build(f.scene, f.photons, p.knn, BuildContext{1});
   std::size_t only_unfilled = 0, answered_by_ancestor = 0;
   for (const QueryPoint& q : f.points) {
     const Rgb a = with.irradiance(q.position, q.normal);
-    const Reference r = reference(with.octree(), knn, q, short_reach_params(true).query_cos);
+    const Reference r = reference(with.octree(), knn, q, p.query_cos);
     if (r.kind == Reference::kFilledMatch) {
       ASSERT_EQ(a, r.answer);
       ASSERT_EQ(a, without.irradiance(q.position, q.normal));
     }
     if (r.kind == Reference::kOnlyUnfilledMatch) {
       ++only_unfilled;
-      answered_by_ancestor += lit(a);
+      answered_by_ancestor += max_component(a) > 0;
     }
   }
   std::printf("only unfilled matches: %zu, answered by an ancestor level: %zu\n", only_unfilled, answered_by_ancestor);
