@@ -320,9 +320,10 @@ def main():
     vox = rows("bench/voxelize.csv")
     if vox:
         for r in vox:
+            speedup = 3.5 / float(r["voxelize_s"])  # below 1 the 2006 time was shorter: say slower, not "0.9x faster"
             add(f"Voxelize {int(r['triangles']):,} triangles at depth {r['depth']}, {r['threads']} threads", "3.5 s (2006)",
-                f"{float(r['voxelize_s']):.3f} s, {int(r['voxels']):,} voxels", f"{3.5 / float(r['voxelize_s']):.1f}x faster",
-                "bench/voxelize.csv")
+                f"{float(r['voxelize_s']):.3f} s, {int(r['voxels']):,} voxels",
+                f"{speedup:.1f}x faster" if speedup >= 1 else f"{1 / speedup:.1f}x slower", "bench/voxelize.csv")
 
     fg = rows("final_gather/runs.csv")
     if fg:
