@@ -37,6 +37,13 @@ def per_round_speedup(row, col):
     return f"; per round {1 / m:.1f}x ({1 / hi:.1f}-{1 / lo:.1f}, {row['rounds']} rounds)"
 
 
+def faster_or_slower(paper_s, ours_s):
+    """Ours against the paper's time: 'Nx faster', or 'Nx slower' where the paper's was shorter
+    (never '0.9x faster')."""
+    speedup = paper_s / ours_s
+    return f"{speedup:.1f}x faster" if speedup >= 1 else f"{1 / speedup:.1f}x slower"
+
+
 def against_floor(bench):
     """(ours, ratio) for the memory-floor row of TABLES, or None without a memory_floor row: the
     floor's single / batched ns per query (bench_stores --floor: one random cold line read per
@@ -320,10 +327,9 @@ def main():
     vox = rows("bench/voxelize.csv")
     if vox:
         for r in vox:
-            speedup = 3.5 / float(r["voxelize_s"])  # below 1 the 2006 time was shorter: say slower, not "0.9x faster"
             add(f"Voxelize {int(r['triangles']):,} triangles at depth {r['depth']}, {r['threads']} threads", "3.5 s (2006)",
-                f"{float(r['voxelize_s']):.3f} s, {int(r['voxels']):,} voxels",
-                f"{speedup:.1f}x faster" if speedup >= 1 else f"{1 / speedup:.1f}x slower", "bench/voxelize.csv")
+                f"{float(r['voxelize_s']):.3f} s, {int(r['voxels']):,} voxels", faster_or_slower(3.5, float(r["voxelize_s"])),
+                "bench/voxelize.csv")
 
     fg = rows("final_gather/runs.csv")
     if fg:

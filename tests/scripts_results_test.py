@@ -107,6 +107,12 @@ class QuerySpeedup(unittest.TestCase):
         self.assertEqual(T.per_round_speedup(dict(row, ratio_to="kd_knn/own"), "ns_per_query_single"), "")
         self.assertEqual(T.per_round_speedup(row, "ns_per_query"), "")
 
+    def test_a_time_longer_than_the_papers_reads_slower_not_a_fraction_faster(self):
+        import tables as T
+        self.assertEqual(T.faster_or_slower(3.5, 0.158), "22.2x faster")
+        self.assertEqual(T.faster_or_slower(3.5, 3.912), "1.1x slower")
+        self.assertEqual(T.faster_or_slower(3.5, 3.5), "1.0x faster")
+
     def test_against_floor_divides_by_the_floor_row_and_picks_the_fastest_batched_octree(self):
         import tables as T
         row = lambda store, engine, single, batched: {"store": store, "engine": engine, "ns_per_query_single": str(single),
