@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <sys/utsname.h>
 #include <unistd.h>
 
 #include "experiments/lib/config.h"
@@ -50,36 +49,6 @@ const std::vector<std::string> kColumns = {
     "store_bias_r1_3", "store_bias_r3_", "store_points_r0_1", "store_points_r1_3", "store_points_r3_",
     // the reference, the image, store counters
     "reference", "reference_key", "reference_noise", "quick", "image", "detail"};
-
-// Host, cores and the build's vector ISA: the same commit's speed differs between an AVX-512
-// and an AVX2 machine of the same kind (the packet tracer's and the splat's vector paths).
-std::string machine_name() {
-  utsname u{};
-  uname(&u);
-#if defined(__AVX512F__)
-  const char* isa = "avx512";
-#elif defined(__AVX2__)
-  const char* isa = "avx2";
-#elif defined(__SSE2__)
-  const char* isa = "sse2";
-#else
-  const char* isa = "scalar";
-#endif
-  return std::string(u.nodename) + "/" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + "cpu/" + isa;
-}
-
-Image downscale(const Image& img, int f) {
-  if (f <= 1) return img;
-  Image out(img.width / f, img.height / f);
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x) {
-      Rgb s(0.0f);
-      for (int j = 0; j < f; ++j)
-        for (int i = 0; i < f; ++i) s += img.at(x * f + i, y * f + j);
-      out.at(x, y) = s / static_cast<float>(f * f);
-    }
-  return out;
-}
 
 // The CSV's columns: the fixed schema (results/README.md), then param_<name> for every
 // parameter of every registered store (empty where the row's store has no such parameter).
@@ -296,7 +265,7 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
     row["image"] = stem + ".png";
     if (s.reference) {
       const int f = cfg.reference_downscale;
-      const Image scaled = downscale(r.image, f);
+      const Image scaled = box_downscale(r.image, f);
       const ImageError err = image_error(scaled, *s.reference, s.mask);
       row["rmse"] = fmt(err.rmse);
       row["relmse"] = fmt(err.relmse);
@@ -310,8 +279,8 @@ std::map<std::string, std::string> record(Session& s, const ExpandedRun& run, co
       }
       if (r.converged.width > 0) {
         // relMSE ~ store error + noise + reference noise (metrics.h, decompose_error).
-        const ErrorDecomposition d = decompose_error(scaled, downscale(r.other_seed, f),
-                                                     downscale(r.converged, f), r.samples_ratio, *s.reference,
+        const ErrorDecomposition d = decompose_error(scaled, box_downscale(r.other_seed, f),
+                                                     box_downscale(r.converged, f), r.samples_ratio, *s.reference,
                                                      s.reference_noise, s.mask);
         row["noise_relmse"] = fmt(d.noise);
         row["converged_relmse"] = fmt(d.converged);

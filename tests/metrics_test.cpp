@@ -41,6 +41,20 @@ TEST(Metrics, BlackPixelsCountOnlyWhereTheReferenceIsLitAndUnmasked) {
   EXPECT_THROW(black_where_lit(img, ref, 3), std::invalid_argument);
 }
 
+TEST(Metrics, BoxDownscaleAveragesEachBlockInPixelOrder) {
+  Image img(4, 2);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 4; ++x) img.at(x, y) = Rgb(static_cast<float>(x + 4 * y), 1.0f, static_cast<float>(x));
+  const Image half = box_downscale(img, 2);
+  ASSERT_EQ(half.width, 2);
+  ASSERT_EQ(half.height, 1);
+  EXPECT_EQ(half.at(0, 0).r, (0 + 1 + 4 + 5) / 4.0f);  // the left 2 x 2 block
+  EXPECT_EQ(half.at(1, 0).r, (2 + 3 + 6 + 7) / 4.0f);
+  EXPECT_EQ(half.at(1, 0).b, (2 + 3 + 2 + 3) / 4.0f);
+  EXPECT_EQ(half.at(0, 0).g, 1.0f);
+  EXPECT_EQ(box_downscale(img, 1).pixels, img.pixels);  // f = 1: unchanged
+}
+
 TEST(Metrics, UniformTenPercentExcessGivesTheClosedFormRelMseAndBias) {
   // x = 1.1 r, r constant: term = (0.1 r)^2 / (r^2 + 0.01 r^2) = 0.01 / 1.01; bias = +0.1.
   const Image ref = constant(10, 10, Rgb(2.0f));

@@ -134,6 +134,19 @@ Image error_map(const Image& img, const Image& ref, const std::vector<std::uint8
   return out;
 }
 
+Image box_downscale(const Image& img, int f) {
+  if (f <= 1) return img;
+  Image out(img.width / f, img.height / f);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      Rgb s(0.0f);
+      for (int j = 0; j < f; ++j)
+        for (int i = 0; i < f; ++i) s += img.at(x * f + i, y * f + j);
+      out.at(x, y) = s / static_cast<float>(f * f);
+    }
+  return out;
+}
+
 std::size_t black_where_lit(const Image& img, const Image& ref, int f, const std::vector<std::uint8_t>& mask) {
   if (f < 1 || img.width != ref.width * f || img.height != ref.height * f)
     throw std::invalid_argument("black_where_lit: image is not the reference's size times " + std::to_string(f));

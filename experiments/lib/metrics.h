@@ -52,6 +52,10 @@ Image error_map(const Image& img, const Image& ref, const std::vector<std::uint8
 // reference's resolution (pixel (x, y) against reference pixel (x / f, y / f)); masked
 // reference pixels (emitters) are left out. A lookup that finds no voxel shows here.
 std::size_t black_where_lit(const Image& img, const Image& ref, int f, const std::vector<std::uint8_t>& mask = {});
+// img at 1/f of its resolution, each pixel the mean of its f x f block (f <= 1: img itself): a
+// render brought to its reference's resolution before image_error. Sizes not divisible by f
+// drop the last partial row and column (the config refuses them).
+Image box_downscale(const Image& img, int f);
 
 // Noise measured from two independent estimates a and b of the same image: the mean over
 // unmasked samples of weight (a - b)^2 / (ref^2 + eps), eps as in relMSE (from ref's mean).

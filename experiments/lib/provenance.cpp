@@ -1,7 +1,11 @@
 // Run-time git commit; see provenance.h.
 #include "experiments/lib/provenance.h"
 
+#include <sys/utsname.h>
+
+#include <algorithm>
 #include <cstdio>
+#include <thread>
 
 namespace octgi {
 namespace {
@@ -28,6 +32,21 @@ std::string source_commit() {
 
 std::string provenance_columns(const std::string& scene_path, std::uint64_t seed) {
   return source_commit() + "," + scene_path.substr(scene_path.find_last_of('/') + 1) + "," + std::to_string(seed);
+}
+
+std::string machine_name() {
+  utsname u{};
+  uname(&u);
+#if defined(__AVX512F__)
+  const char* isa = "avx512";
+#elif defined(__AVX2__)
+  const char* isa = "avx2";
+#elif defined(__SSE2__)
+  const char* isa = "sse2";
+#else
+  const char* isa = "scalar";
+#endif
+  return std::string(u.nodename) + "/" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + "cpu/" + isa;
 }
 
 }  // namespace octgi
