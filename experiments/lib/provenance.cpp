@@ -1,11 +1,11 @@
-// Run-time git commit; see provenance.h.
+// Run-time git commit and machine name; see provenance.h.
 #include "experiments/lib/provenance.h"
 
 #include <sys/utsname.h>
 
-#include <algorithm>
 #include <cstdio>
-#include <thread>
+
+#include "tracer/core/parallel.h"
 
 namespace octgi {
 namespace {
@@ -46,7 +46,7 @@ std::string machine_name() {
 #else
   const char* isa = "scalar";
 #endif
-  return std::string(u.nodename) + "/" + std::to_string(std::max(1u, std::thread::hardware_concurrency())) + "cpu/" + isa;
+  return std::string(u.nodename) + "/" + std::to_string(default_threads()) + "cpu/" + isa;
 }
 
 }  // namespace octgi
